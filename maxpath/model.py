@@ -1,0 +1,186 @@
+"""The typed scene model: frozen dataclasses mirroring ``scene-format.md``.
+
+Readers (JSON, XML) produce exactly this model with every default applied; the evaluator reads
+nothing else. Values keep the file's units (times in ``time.unit``, tangents per frame, percent
+in percent); conversion to ticks happens in :mod:`maxpath.timebase`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping, Optional, Tuple, Union
+
+Vec3 = Tuple[float, float, float]
+Quat = Tuple[float, float, float, float]
+Matrix3 = Tuple[Vec3, Vec3, Vec3, Vec3]
+
+IDENTITY_MATRIX3: Matrix3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), (0.0, 0.0, 0.0))
+
+ORT_TYPES = ("constant", "cycle", "loop", "ping_pong", "linear", "relative_repeat")
+TANGENT_TYPES = ("smooth", "linear", "step", "fast", "slow", "custom", "flat", "auto")
+AXES = ("x", "y", "z")
+
+
+# --- float curves (3ds Max float controllers) ---------------------------------------------------
+
+@dataclass(frozen=True)
+class ConstantCurve:
+    value: float
+
+
+@dataclass(frozen=True)
+class LinearKey:
+    time: float
+    value: float
+
+
+@dataclass(frozen=True)
+class BezierKey:
+    time: float
+    value: float
+    in_tangent: Optional[float] = None   # per frame; None: the exporter did not give it
+    out_tangent: Optional[float] = None
+    in_tangent_type: str = "auto"
+    out_tangent_type: str = "auto"
+    in_tangent_length: Optional[float] = None  # None: 1/3
+    out_tangent_length: Optional[float] = None
+    free_handle: bool = False
+    constant_velocity: bool = False
+
+
+@dataclass(frozen=True)
+class TCBKey:
+    time: float
+    value: float
+    tension: float = 25.0
+    continuity: float = 25.0
+    bias: float = 25.0
+    ease_to: float = 0.0
+    ease_from: float = 0.0
+
+
+@dataclass(frozen=True)
+class KeyedCurve:
+    """A linear, bezier or TCB float controller with its out-of-range types."""
+    type: str  # "linear" | "bezier" | "tcb"
+    keys: Tuple[Union[LinearKey, BezierKey, TCBKey], ...]
+    ort_before: str = "constant"
+    ort_after: str = "constant"
+    range: Optional[Tuple[float, float]] = None  # None: first to last key
+
+
+@dataclass(frozen=True)
+class SampledCurve:
+    start: float
+    step: float
+    values: Tuple[float, ...]
+
+
+Curve = Union[ConstantCurve, KeyedCurve, SampledCurve]
+
+
+# --- shapes ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Knot:
+    point: Vec3
+    in_: Vec3
+    out: Vec3
+    segment: str = "curve"  # type of the segment that starts at this knot: "curve" | "line"
+    type: Optional[str] = None  # informational only
+
+
+@dataclass(frozen=True)
+class Spline:
+    knots: Tuple[Knot, ...]
+    closed: bool = False
+
+
+@dataclass(frozen=True)
+class SampledMatrices:
+    start: float
+    step: float
+    matrices: Tuple[Matrix3, ...]
+
+
+@dataclass(frozen=True)
+class Shape:
+    name: str
+    splines: Tuple[Spline, ...]
+    transform: Union[Matrix3, SampledMatrices] = IDENTITY_MATRIX3
+
+
+# --- objects --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class PathTarget:
+    shape: str
+    weight: Curve = ConstantCurve(50.0)
+
+
+@dataclass(frozen=True)
+class PathConstraint:
+    paths: Tuple[PathTarget, ...]
+    percent: Curve
+    follow: bool = False
+    bank: bool = False
+    bank_amount: Curve = ConstantCurve(0.5)
+    smoothness: Curve = ConstantCurve(0.5)
+    allow_upside_down: bool = False
+    constant_velocity: bool = True
+    loop: bool = True
+    relative: bool = False
+    relative_offset: Vec3 = (0.0, 0.0, 0.0)
+    axis: int = 0  # 0 = x, 1 = y, 2 = z
+    flip: bool = False
+
+
+@dataclass(frozen=True)
+class Reference:
+    times: Tuple[float, ...]
+    transforms: Tuple[Matrix3, ...]
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    name: str
+    path_constraint: PathConstraint
+    local_rotation: Quat = (0.0, 0.0, 0.0, 1.0)
+    local_scale: Vec3 = (1.0, 1.0, 1.0)
+    base_position: Vec3 = (0.0, 0.0, 0.0)
+    reference: Optional[Reference] = None
+
+
+@dataclass(frozen=True)
+class Units:
+    meters_per_unit: float = 0.0254
+
+
+@dataclass(frozen=True)
+class Time:
+    fps: float = 30.0
+    start: float = 0.0
+    end: float = 100.0
+    unit: str = "frame"  # "frame" | "tick"
+
+
+@dataclass(frozen=True)
+class Scene:
+    shapes: Tuple[Shape, ...]
+    objects: Tuple[SceneObject, ...]
+    units: Units = Units()
+    time: Time = Time()
+    source: Mapping[str, object] = field(default_factory=dict)
+    version: int = 1
+    file: Optional[str] = None  # where it was read from, for messages
+
+    def shape(self, name: str) -> Shape:
+        for s in self.shapes:
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+    def object(self, name: str) -> SceneObject:
+        for o in self.objects:
+            if o.name == name:
+                return o
+        raise KeyError(name)

@@ -1,0 +1,100 @@
+"""Readers: scene files (JSON, XML) into the typed model of :mod:`maxpath.model`."""
+from __future__ import annotations
+
+import os
+from typing import List, Optional
+
+from ..errors import SceneError
+from ..model import Scene
+from .build import BuildContext, Limits, build_scene
+
+__all__ = ["load_scene", "loads_scene", "Limits", "validate_file"]
+
+
+def _decode(data: bytes) -> str:
+    try:
+        return data.decode("utf-8-sig")  # a UTF-8 BOM is accepted
+    except UnicodeDecodeError as e:
+        raise SceneError(f"not UTF-8 text (invalid byte at offset {e.start})") from None
+
+
+def _kind(data: bytes, hint: str) -> str:
+    if hint in ("json", "xml"):
+        return hint
+    head = data.lstrip(b"\xef\xbb\xbf \t\r\n")[:1]
+    return "xml" if head == b"<" else "json"
+
+
+def loads_scene(data: bytes, fmt: str = "auto", file: Optional[str] = None, strict: bool = True,
+                limits: Limits = Limits(), ctx: Optional[BuildContext] = None) -> Scene:
+    """Parse scene bytes (JSON or XML) into a :class:`Scene`; errors are :class:`SceneError`."""
+    ctx = ctx or BuildContext(strict=strict, limits=limits)
+    label = file or "<scene>"
+    try:
+        if not data.strip():
+            raise SceneError("empty file (expected a JSON or XML scene)")
+        if _kind(data, fmt) == "xml":
+            from .xml_reader import locate, parse_xml
+            tree, locations = parse_xml(data)
+            try:
+                return build_scene(tree, ctx, file)
+            except SceneError as e:
+                raise SceneError(e.message, locate(e.location, locations)) from None
+            finally:
+                if ctx.collect:
+                    ctx.collect[:] = [SceneError(x.message, locate(x.location, locations), label)
+                                      for x in ctx.collect]
+        from .json_reader import parse_json
+        return build_scene(parse_json(_decode(data)), ctx, file)
+    except SceneError as e:
+        raise e.with_file(label) from None
+    finally:
+        if ctx.collect:
+            ctx.collect[:] = [x if x.file else x.with_file(label) for x in ctx.collect]
+
+
+def _read(path: str, limits: Limits) -> bytes:
+    try:
+        size = os.path.getsize(path)
+        if size > limits.max_file_bytes:
+            raise SceneError(f"file too large: {size} bytes (limit {limits.max_file_bytes}; "
+                             "raise it with --max-file-size)", file=path)
+        with open(path, "rb") as fh:
+            return fh.read()
+    except FileNotFoundError:
+        raise SceneError("no such file", file=path) from None
+    except IsADirectoryError:
+        raise SceneError("is a directory, not a scene file", file=path) from None
+    except PermissionError:
+        raise SceneError("permission denied", file=path) from None
+    except OSError as e:
+        raise SceneError(f"cannot read: {e.strerror}", file=path) from None
+
+
+def load_scene(path: str, strict: bool = True, limits: Limits = Limits(),
+               warnings: Optional[List[str]] = None) -> Scene:
+    """Read a scene file (``.json`` or ``.xml``; other names are sniffed) into a :class:`Scene`.
+
+    Strict by default: unknown fields are errors. With ``strict=False`` they are ignored and
+    reported in ``warnings`` (a list the caller passes in).
+    """
+    path = os.fspath(path)
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    ctx = BuildContext(strict=strict, limits=limits)
+    scene = loads_scene(_read(path, limits), ext, file=path, ctx=ctx)
+    if warnings is not None:
+        warnings.extend(f"{path}: {w}" for w in ctx.warnings)
+    return scene
+
+
+def validate_file(path: str, strict: bool = True, limits: Limits = Limits()) -> List[SceneError]:
+    """Every problem in one scene file (not just the first); an empty list means valid."""
+    path = os.fspath(path)
+    ctx = BuildContext(strict=strict, limits=limits, collect=[])
+    try:
+        data = _read(path, limits)
+        ext = os.path.splitext(path)[1].lower().lstrip(".")
+        loads_scene(data, ext, file=path, ctx=ctx)
+    except SceneError as e:
+        return list(ctx.collect or []) + [e]
+    return list(ctx.collect or [])

@@ -1,0 +1,404 @@
+"""Build the typed model from a parsed tree (dicts, lists, numbers, strings), validating it.
+
+Both readers produce the same tree shape (the JSON one of ``scene-format.md``), so every rule
+and default lives here once. Errors carry a JSON pointer; the XML reader maps it to an element
+path.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+from ..errors import SceneError
+from ..model import (AXES, ORT_TYPES, TANGENT_TYPES, BezierKey, ConstantCurve, Curve, Knot,
+                     KeyedCurve, LinearKey, PathConstraint, PathTarget, Reference, SampledCurve,
+                     SampledMatrices, Scene, SceneObject, Shape, Spline, TCBKey, Time, Units)
+from ..model import IDENTITY_MATRIX3
+from ..timebase import Timebase
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Sizes past which a scene is refused (each can be raised by the caller)."""
+    max_knots: int = 1_000_000      # per spline
+    max_keys: int = 1_000_000       # per curve (keys or samples)
+    max_objects: int = 100_000
+    max_file_bytes: int = 512 * 1024 * 1024
+
+
+@dataclass
+class BuildContext:
+    strict: bool = True
+    limits: Limits = field(default_factory=Limits)
+    warnings: List[str] = field(default_factory=list)
+    collect: Optional[List[SceneError]] = None  # validate mode: gather errors and go on
+
+    def unknown(self, ptr: str, name: str, allowed: Sequence[str]):
+        msg = f"unknown field {name!r} (expected one of: {', '.join(allowed)})"
+        if self.strict:
+            raise SceneError(msg, join(ptr, name))
+        self.warnings.append(f"{join(ptr, name)}: {msg} (ignored)")
+
+
+def join(ptr: str, key) -> str:
+    key = str(key).replace("~", "~0").replace("/", "~1")
+    return f"{ptr}/{key}"
+
+
+def type_name(v: Any) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, (int, float)):
+        return "a number"
+    if isinstance(v, str):
+        return "a string"
+    if isinstance(v, list):
+        return "an array"
+    if isinstance(v, dict):
+        return "an object"
+    return type(v).__name__
+
+
+# --- scalar checks --------------------------------------------------------------------------------
+
+def obj(v, ptr, what="an object") -> Dict[str, Any]:
+    if not isinstance(v, dict):
+        raise SceneError(f"expected {what}, got {type_name(v)}", ptr)
+    return v
+
+
+def arr(v, ptr, what="an array", min_items=0, max_items=None, item="item") -> list:
+    if not isinstance(v, list):
+        raise SceneError(f"expected {what}, got {type_name(v)}", ptr)
+    if len(v) < min_items:
+        raise SceneError(f"expected at least {min_items} {item}{'s' if min_items > 1 else ''}, "
+                         f"got {len(v)}", ptr)
+    if max_items is not None and len(v) > max_items:
+        raise SceneError(f"too many {item}s: {len(v)} (limit {max_items})", ptr)
+    return v
+
+
+def number(v, ptr, what="a number") -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise SceneError(f"expected {what}, got {type_name(v)}", ptr)
+    try:
+        f = float(v)
+    except OverflowError:
+        raise SceneError(f"expected {what}, got a number too large to represent", ptr) from None
+    if not math.isfinite(f):
+        raise SceneError(f"expected {what}, got {v!r} (not finite)", ptr)
+    return f
+
+
+def positive(v, ptr, what="a number > 0") -> float:
+    f = number(v, ptr, what)
+    if f <= 0:
+        raise SceneError(f"expected {what}, got {f:g}", ptr)
+    return f
+
+
+def boolean(v, ptr) -> bool:
+    if not isinstance(v, bool):
+        raise SceneError(f"expected true or false, got {type_name(v)}", ptr)
+    return v
+
+
+def string(v, ptr, what="a string") -> str:
+    if not isinstance(v, str):
+        raise SceneError(f"expected {what}, got {type_name(v)}", ptr)
+    return v
+
+
+def choice(v, ptr, choices: Sequence[str]) -> str:
+    if not isinstance(v, str) or v not in choices:
+        got = repr(v) if isinstance(v, str) else type_name(v)
+        raise SceneError(f"expected one of {', '.join(choices)}, got {got}", ptr)
+    return v
+
+
+def vector(v, ptr, n: int, what: str = "") -> tuple:
+    what = what or f"an array of {n} numbers"
+    if not isinstance(v, list) or len(v) != n:
+        got = f"{len(v)} items" if isinstance(v, list) else type_name(v)
+        raise SceneError(f"expected {what}, got {got}", ptr)
+    return tuple(number(x, join(ptr, i)) for i, x in enumerate(v))
+
+
+def matrix3(v, ptr) -> tuple:
+    what = "a Matrix3: 4 rows of 3 numbers"
+    if not isinstance(v, list) or len(v) != 4:
+        got = f"{len(v)} rows" if isinstance(v, list) else type_name(v)
+        raise SceneError(f"expected {what}, got {got}", ptr)
+    return tuple(vector(row, join(ptr, i), 3, what="a row of 3 numbers") for i, row in enumerate(v))
+
+
+class Fields:
+    """The fields of one object node: typed getters with defaults, unknown-field checks."""
+
+    def __init__(self, v, ptr, ctx: BuildContext, allowed: Sequence[str], what="an object"):
+        self.d = obj(v, ptr, what)
+        self.ptr = ptr
+        self.ctx = ctx
+        for k in self.d:
+            if k not in allowed:
+                ctx.unknown(ptr, k, allowed)
+
+    def has(self, key):
+        return key in self.d and self.d[key] is not None
+
+    def at(self, key):
+        return join(self.ptr, key)
+
+    def req(self, key, fn: Callable, *args):
+        if key not in self.d:
+            raise SceneError(f"missing required field {key!r}", self.ptr)
+        return fn(self.d[key], self.at(key), *args)
+
+    def opt(self, key, default, fn: Callable, *args):
+        if key not in self.d:
+            return default
+        return fn(self.d[key], self.at(key), *args)
+
+
+# --- curves ---------------------------------------------------------------------------------------
+
+CURVE_TYPES = ("linear", "bezier", "tcb", "sampled")
+KEY_FIELDS = {
+    "linear": ("time", "value"),
+    "bezier": ("time", "value", "in_tangent", "out_tangent", "in_tangent_type",
+               "out_tangent_type", "in_tangent_length", "out_tangent_length", "free_handle",
+               "constant_velocity"),
+    "tcb": ("time", "value", "tension", "continuity", "bias", "ease_to", "ease_from"),
+}
+
+
+def curve(v, ptr, ctx: BuildContext, tb: Timebase) -> Curve:
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return ConstantCurve(number(v, ptr))
+    if not isinstance(v, dict):
+        raise SceneError(f"expected a number or a curve object, got {type_name(v)}", ptr)
+    if "type" not in v:
+        raise SceneError("missing required field 'type' (one of linear, bezier, tcb, sampled)", ptr)
+    ctype = choice(v["type"], join(ptr, "type"), CURVE_TYPES)
+    if ctype == "sampled":
+        f = Fields(v, ptr, ctx, ("type", "start", "step", "values"))
+        values = f.req("values", arr, "an array of numbers", 1, ctx.limits.max_keys, "value")
+        return SampledCurve(f.req("start", number), f.req("step", positive),
+                            tuple(number(x, join(f.at("values"), i)) for i, x in enumerate(values)))
+    f = Fields(v, ptr, ctx, ("type", "keys", "ort_before", "ort_after", "range"))
+    raw = f.req("keys", arr, "an array of keys", 1, ctx.limits.max_keys, "key")
+    keys = tuple(_key(ctype, k, join(f.at("keys"), i), ctx) for i, k in enumerate(raw))
+    ticks = [float(x) for x in tb.to_ticks([k.time for k in keys])] if keys else []
+    for i in range(1, len(keys)):
+        if keys[i].time <= keys[i - 1].time:
+            raise SceneError(f"key times must be strictly increasing: {keys[i].time:g} follows "
+                             f"{keys[i - 1].time:g}", join(join(f.at("keys"), i), "time"))
+        if ticks[i] <= ticks[i - 1]:
+            raise SceneError(f"key times {keys[i - 1].time:g} and {keys[i].time:g} fall on the "
+                             "same tick (4800 per second)", join(join(f.at("keys"), i), "time"))
+    rng = f.opt("range", None, vector, 2, "a range [start, end] of 2 numbers")
+    return KeyedCurve(ctype, keys, f.opt("ort_before", "constant", choice, ORT_TYPES),
+                      f.opt("ort_after", "constant", choice, ORT_TYPES), rng)
+
+
+def _opt_number(v, ptr):
+    return None if v is None else number(v, ptr)
+
+
+def _key(ctype, v, ptr, ctx):
+    f = Fields(v, ptr, ctx, KEY_FIELDS[ctype], "a key object")
+    time, value = f.req("time", number), f.req("value", number)
+    if ctype == "linear":
+        return LinearKey(time, value)
+    if ctype == "tcb":
+        return TCBKey(time, value, f.opt("tension", 25.0, number), f.opt("continuity", 25.0, number),
+                      f.opt("bias", 25.0, number), f.opt("ease_to", 0.0, number),
+                      f.opt("ease_from", 0.0, number))
+    lengths = []
+    for key in ("in_tangent_length", "out_tangent_length"):
+        length = f.opt(key, None, _opt_number)
+        if length is not None and length < 0:
+            raise SceneError(f"expected a length >= 0, got {length:g}", f.at(key))
+        lengths.append(length)
+    return BezierKey(time, value, f.opt("in_tangent", None, _opt_number),
+                     f.opt("out_tangent", None, _opt_number),
+                     f.opt("in_tangent_type", "auto", choice, TANGENT_TYPES),
+                     f.opt("out_tangent_type", "auto", choice, TANGENT_TYPES),
+                     lengths[0], lengths[1], f.opt("free_handle", False, boolean),
+                     f.opt("constant_velocity", False, boolean))
+
+
+# --- shapes ---------------------------------------------------------------------------------------
+
+def _knot(v, ptr, ctx):
+    f = Fields(v, ptr, ctx, ("point", "in", "out", "segment", "type"), "a knot object")
+    point = f.req("point", vector, 3)
+    return Knot(point, f.opt("in", point, vector, 3), f.opt("out", point, vector, 3),
+                f.opt("segment", "curve", choice, ("curve", "line")),
+                f.opt("type", None, choice, ("corner", "smooth", "bezier", "bezier_corner")))
+
+
+def _spline(v, ptr, ctx):
+    f = Fields(v, ptr, ctx, ("closed", "knots"), "a spline object")
+    knots = f.req("knots", arr, "an array of knots", 1, ctx.limits.max_knots, "knot")
+    return Spline(tuple(_knot(k, join(f.at("knots"), i), ctx) for i, k in enumerate(knots)),
+                  f.opt("closed", False, boolean))
+
+
+def _transform(v, ptr, ctx):
+    if isinstance(v, dict):
+        f = Fields(v, ptr, ctx, ("type", "start", "step", "matrices"))
+        f.req("type", choice, ("sampled",))
+        mats = f.req("matrices", arr, "an array of Matrix3", 1, ctx.limits.max_keys, "matrix")
+        return SampledMatrices(f.req("start", number), f.req("step", positive),
+                               tuple(matrix3(m, join(f.at("matrices"), i)) for i, m in enumerate(mats)))
+    return matrix3(v, ptr)
+
+
+def _shape(v, ptr, ctx):
+    f = Fields(v, ptr, ctx, ("name", "transform", "splines"), "a shape object")
+    name = f.req("name", string)
+    splines = f.req("splines", arr, "an array of splines", 1, None, "spline")
+    return Shape(name, tuple(_spline(s, join(f.at("splines"), i), ctx) for i, s in enumerate(splines)),
+                 f.opt("transform", IDENTITY_MATRIX3, _transform, ctx))
+
+
+# --- objects --------------------------------------------------------------------------------------
+
+def _axis(v, ptr):
+    if isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= 2:
+        return v
+    if isinstance(v, str) and v in AXES:
+        return AXES.index(v)
+    got = repr(v) if isinstance(v, (str, int)) and not isinstance(v, bool) else type_name(v)
+    raise SceneError(f'expected "x", "y", "z" or 0, 1, 2, got {got}', ptr)
+
+
+PC_FIELDS = ("paths", "percent", "follow", "bank", "bank_amount", "smoothness",
+             "allow_upside_down", "constant_velocity", "loop", "relative", "relative_offset",
+             "axis", "flip")
+
+
+def _path_constraint(v, ptr, ctx, tb, shapes: Dict[str, Shape], time: Time):
+    f = Fields(v, ptr, ctx, PC_FIELDS, "a path_constraint object")
+    raw = f.req("paths", arr, "an array of paths", 1, None, "path")
+    paths = []
+    for i, p in enumerate(raw):
+        pp = join(f.at("paths"), i)
+        pf = Fields(p, pp, ctx, ("shape", "weight"), "a path object")
+        shape = pf.req("shape", string)
+        if shape not in shapes:
+            names = ", ".join(shapes) if shapes else "none"
+            raise SceneError(f"no shape named {shape!r} (shapes: {names})", pf.at("shape"))
+        paths.append(PathTarget(shape, pf.opt("weight", ConstantCurve(50.0), curve, ctx, tb)))
+    if f.has("percent"):
+        percent = f.req("percent", curve, ctx, tb)
+    elif time.start == time.end:
+        percent = ConstantCurve(0.0)  # section 2: the default percent curve of an empty range
+    else:
+        percent = KeyedCurve("linear", (LinearKey(time.start, 0.0), LinearKey(time.end, 100.0)))
+    return PathConstraint(
+        tuple(paths), percent,
+        follow=f.opt("follow", False, boolean), bank=f.opt("bank", False, boolean),
+        bank_amount=f.opt("bank_amount", ConstantCurve(0.5), curve, ctx, tb),
+        smoothness=f.opt("smoothness", ConstantCurve(0.5), curve, ctx, tb),
+        allow_upside_down=f.opt("allow_upside_down", False, boolean),
+        constant_velocity=f.opt("constant_velocity", True, boolean),
+        loop=f.opt("loop", True, boolean), relative=f.opt("relative", False, boolean),
+        relative_offset=f.opt("relative_offset", (0.0, 0.0, 0.0), vector, 3),
+        axis=f.opt("axis", 0, _axis), flip=f.opt("flip", False, boolean))
+
+
+def _quaternion(v, ptr):
+    q = vector(v, ptr, 4, "a quaternion [x, y, z, w]")
+    if sum(c * c for c in q) < 1e-12:
+        raise SceneError("expected a non-zero quaternion [x, y, z, w]", ptr)
+    return q
+
+
+def _reference(v, ptr, ctx):
+    f = Fields(v, ptr, ctx, ("times", "transforms"), "a reference object")
+    times = f.req("times", arr, "an array of times", 1, ctx.limits.max_keys, "time")
+    mats = f.req("transforms", arr, "an array of Matrix3", 1, ctx.limits.max_keys, "transform")
+    if len(times) != len(mats):
+        raise SceneError(f"expected as many transforms as times ({len(times)}), got {len(mats)}",
+                         f.at("transforms"))
+    return Reference(tuple(number(t, join(f.at("times"), i)) for i, t in enumerate(times)),
+                     tuple(matrix3(m, join(f.at("transforms"), i)) for i, m in enumerate(mats)))
+
+
+def _object(v, ptr, ctx, tb, shapes, time):
+    f = Fields(v, ptr, ctx, ("name", "path_constraint", "local_rotation", "local_scale",
+                             "base_position", "reference"), "an object")
+    return SceneObject(
+        f.req("name", string),
+        f.req("path_constraint", _path_constraint, ctx, tb, shapes, time),
+        local_rotation=f.opt("local_rotation", (0.0, 0.0, 0.0, 1.0), _quaternion),
+        local_scale=f.opt("local_scale", (1.0, 1.0, 1.0), vector, 3),
+        base_position=f.opt("base_position", (0.0, 0.0, 0.0), vector, 3),
+        reference=f.opt("reference", None, _reference, ctx))
+
+
+# --- root -----------------------------------------------------------------------------------------
+
+ROOT_FIELDS = ("maxpath", "source", "units", "time", "shapes", "objects")
+
+
+def _unique(items, ptr, kind):
+    """Names must be unique; ``items`` holds None where an item failed to build."""
+    seen = {}
+    for i, it in enumerate(items):
+        if it is None:
+            continue
+        if it.name in seen:
+            raise SceneError(f"duplicate {kind} name {it.name!r} (also at {ptr}/{seen[it.name]})",
+                             join(join(ptr, i), "name"))
+        seen[it.name] = i
+
+
+def _guard(ctx: BuildContext, fn, *args):
+    """Run one item's build; in validate mode record its error and go on (None returned)."""
+    if ctx.collect is None:
+        return fn(*args)
+    try:
+        return fn(*args)
+    except SceneError as e:
+        ctx.collect.append(e)
+        return None
+
+
+def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Scene:
+    f = Fields(tree, "", ctx, ROOT_FIELDS, "an object at the root")
+    if "maxpath" not in f.d:
+        raise SceneError("missing required field 'maxpath' (the format version, 1): is this a "
+                         "maxpath scene?", "")
+    version = f.d["maxpath"]
+    if isinstance(version, bool) or version != 1:
+        raise SceneError(f"unsupported format version {version!r} (this maxpath reads version 1)",
+                         f.at("maxpath"))
+    source = f.opt("source", {}, obj)
+    units = f.opt("units", {}, obj)
+    uf = Fields(units, f.at("units"), ctx, ("meters_per_unit",))
+    meters = uf.opt("meters_per_unit", 0.0254, positive)
+    tf = Fields(f.opt("time", {}, obj), f.at("time"), ctx, ("fps", "start", "end", "unit"))
+    unit = tf.opt("unit", "frame", choice, ("frame", "tick"))
+    time = Time(tf.opt("fps", 30.0, positive), tf.opt("start", 0.0, number),
+                tf.opt("end", 100.0, number), unit)
+    if time.start > time.end:
+        raise SceneError(f"time.start ({time.start:g}) is after time.end ({time.end:g})", f.at("time"))
+    tb = Timebase(time.fps, time.unit)
+
+    raw_shapes = f.req("shapes", arr, "an array of shapes", 1, None, "shape")
+    shapes = [_guard(ctx, _shape, s, join(f.at("shapes"), i), ctx) for i, s in enumerate(raw_shapes)]
+    _guard(ctx, _unique, shapes, f.at("shapes"), "shape")
+    good_shapes = [s for s in shapes if s is not None]
+    by_name = {s.name: s for s in good_shapes}
+    raw_objects = f.req("objects", arr, "an array of objects", 1, ctx.limits.max_objects, "object")
+    objects = [_guard(ctx, _object, o, join(f.at("objects"), i), ctx, tb, by_name, time)
+               for i, o in enumerate(raw_objects)]
+    _guard(ctx, _unique, objects, f.at("objects"), "object")
+    good_objects = [o for o in objects if o is not None]
+    return Scene(tuple(good_shapes), tuple(good_objects), Units(meters), time, dict(source), 1, file)

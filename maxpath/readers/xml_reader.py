@@ -1,0 +1,257 @@
+"""XML scenes: a hardened parse (no DTD, no entities, no external references) into the same tree
+the JSON reader gives, with a map from JSON pointers to element paths for error messages."""
+from __future__ import annotations
+
+from typing import Dict, List, Tuple
+
+from ..errors import SceneError
+from .build import join
+
+NUMBER_ATTRS = {"meters_per_unit", "fps", "start", "end", "step", "time", "value", "in_tangent",
+                "out_tangent", "in_tangent_length", "out_tangent_length", "tension",
+                "continuity", "bias", "ease_to", "ease_from"}
+CURVE_FIELDS = {"percent", "weight", "bank_amount", "smoothness"}
+BOOL_ATTRS = {"closed", "follow", "bank", "allow_upside_down", "constant_velocity", "loop",
+              "relative", "flip", "free_handle"}
+VECTOR_ATTRS = {"point", "in", "out", "relative_offset", "local_rotation", "local_scale",
+                "base_position", "range"}
+
+
+class _Converter:
+    def __init__(self):
+        self.locations: Dict[str, str] = {}
+
+    # -- value conversion --------------------------------------------------------------------------
+    @staticmethod
+    def _number(text: str, where: str):
+        try:
+            return float(text)
+        except ValueError:
+            raise SceneError(f"expected a number, got {text.strip()!r}", where) from None
+
+    def _numbers(self, text: str, where: str) -> List[float]:
+        return [self._number(t, where) for t in (text or "").split()]
+
+    def _attr(self, name: str, text: str, where: str):
+        if name in NUMBER_ATTRS or name in CURVE_FIELDS:
+            return self._number(text, where)
+        if name in BOOL_ATTRS:
+            low = text.strip().lower()
+            if low in ("true", "1"):
+                return True
+            if low in ("false", "0"):
+                return False
+            raise SceneError(f"expected true or false, got {text!r}", where)
+        if name in VECTOR_ATTRS:
+            return self._numbers(text, where)
+        if name == "axis":
+            return int(text) if text.strip().isdigit() else text.strip()
+        return text
+
+    def _attrs(self, el, path: str, skip=()) -> dict:
+        return {k: self._attr(k, v, f"{path}@{k}") for k, v in el.attrib.items() if k not in skip}
+
+    def _matrix(self, text, where):
+        nums = self._numbers(text, where)
+        if len(nums) != 12:
+            raise SceneError(f"expected a Matrix3 of 12 numbers, got {len(nums)}", where)
+        return [nums[0:3], nums[3:6], nums[6:9], nums[9:12]]
+
+    # -- elements ----------------------------------------------------------------------------------
+    def _mark(self, ptr: str, path: str):
+        self.locations[ptr] = path
+
+    @staticmethod
+    def _children(el, path):
+        """(child, its element path) with 1-based indices per tag."""
+        counts: Dict[str, int] = {}
+        out = []
+        for child in el:
+            if not isinstance(child.tag, str):
+                continue
+            counts[child.tag] = counts.get(child.tag, 0) + 1
+            out.append((child, f"{path}/{child.tag}[{counts[child.tag]}]"))
+        return out
+
+    def root(self, el) -> dict:
+        path = "/maxpath"
+        if el.tag != "maxpath":
+            raise SceneError(f"expected the root element <maxpath>, got <{el.tag}>", f"/{el.tag}")
+        tree: dict = {}
+        for k, v in el.attrib.items():
+            if k == "version":
+                tree["maxpath"] = int(v) if v.strip().isdigit() else v
+            else:
+                tree[k] = v
+        self._mark("", path)
+        self._mark("/maxpath", f"{path}@version")
+        shapes, objects = [], []
+        for child, cpath in self._children(el, path):
+            tag = child.tag
+            if tag in ("units", "time", "source"):
+                self._mark(f"/{tag}", cpath)
+                tree[tag] = self._attrs(child, cpath)
+            elif tag == "shape":
+                ptr = join("/shapes", len(shapes))
+                shapes.append(self.shape(child, cpath, ptr))
+            elif tag == "object":
+                ptr = join("/objects", len(objects))
+                objects.append(self.object(child, cpath, ptr))
+            else:
+                tree[tag] = self.generic(child, cpath, f"/{tag}")
+        if shapes or "shapes" not in tree:
+            tree["shapes"] = shapes
+        if objects or "objects" not in tree:
+            tree["objects"] = objects
+        return tree
+
+    def generic(self, el, path, ptr):
+        """An element maxpath does not know: kept so the builder reports it as unknown."""
+        self._mark(ptr, path)
+        return self._attrs(el, path) or (el.text or "").strip()
+
+    def shape(self, el, path, ptr):
+        self._mark(ptr, path)
+        d = self._attrs(el, path)
+        splines = []
+        for child, cpath in self._children(el, path):
+            if child.tag == "transform":
+                d["transform"] = self.transform(child, cpath, join(ptr, "transform"))
+            elif child.tag == "spline":
+                sptr = join(join(ptr, "splines"), len(splines))
+                self._mark(sptr, cpath)
+                s = self._attrs(child, cpath)
+                knots = []
+                for kel, kpath in self._children(child, cpath):
+                    if kel.tag != "knot":
+                        s[kel.tag] = self.generic(kel, kpath, join(sptr, kel.tag))
+                        continue
+                    kptr = join(join(sptr, "knots"), len(knots))
+                    self._mark(kptr, kpath)
+                    knots.append(self._attrs(kel, kpath))
+                s["knots"] = knots
+                splines.append(s)
+            else:
+                d[child.tag] = self.generic(child, cpath, join(ptr, child.tag))
+        d["splines"] = splines
+        return d
+
+    def transform(self, el, path, ptr):
+        self._mark(ptr, path)
+        if el.get("type") is None:
+            return self._matrix(el.text, path)
+        d = self._attrs(el, path)
+        mats = []
+        for child, cpath in self._children(el, path):
+            if child.tag == "matrix":
+                self._mark(join(join(ptr, "matrices"), len(mats)), cpath)
+                mats.append(self._matrix(child.text, cpath))
+            else:
+                d[child.tag] = self.generic(child, cpath, join(ptr, child.tag))
+        d["matrices"] = mats
+        return d
+
+    def curve(self, el, path, ptr):
+        self._mark(ptr, path)
+        d = self._attrs(el, path)
+        if d.get("type") == "sampled":
+            self._mark(join(ptr, "values"), path)
+            d["values"] = self._numbers(el.text, path)
+            return d
+        keys = []
+        for child, cpath in self._children(el, path):
+            if child.tag == "key":
+                kptr = join(join(ptr, "keys"), len(keys))
+                self._mark(kptr, cpath)
+                keys.append(self._attrs(child, cpath))
+            else:
+                d[child.tag] = self.generic(child, cpath, join(ptr, child.tag))
+        d["keys"] = keys
+        return d
+
+    def object(self, el, path, ptr):
+        self._mark(ptr, path)
+        d = self._attrs(el, path)
+        for child, cpath in self._children(el, path):
+            cptr = join(ptr, child.tag)
+            if child.tag == "path_constraint":
+                d["path_constraint"] = self.path_constraint(child, cpath, cptr)
+            elif child.tag == "reference":
+                self._mark(cptr, cpath)
+                times, mats = [], []
+                for tel, tpath in self._children(child, cpath):
+                    if tel.tag != "transform":
+                        raise SceneError(f"expected <transform time=...> elements, got <{tel.tag}>", tpath)
+                    self._mark(join(join(cptr, "transforms"), len(mats)), tpath)
+                    self._mark(join(join(cptr, "times"), len(times)), f"{tpath}@time")
+                    if tel.get("time") is None:
+                        raise SceneError("missing required attribute 'time'", tpath)
+                    times.append(self._number(tel.get("time"), f"{tpath}@time"))
+                    mats.append(self._matrix(tel.text, tpath))
+                d["reference"] = {"times": times, "transforms": mats}
+            else:
+                d[child.tag] = self.generic(child, cpath, cptr)
+        return d
+
+    def path_constraint(self, el, path, ptr):
+        self._mark(ptr, path)
+        d = self._attrs(el, path)
+        paths = []
+        for child, cpath in self._children(el, path):
+            cptr = join(ptr, child.tag)
+            if child.tag == "path":
+                pptr = join(join(ptr, "paths"), len(paths))
+                self._mark(pptr, cpath)
+                p = self._attrs(child, cpath)
+                for wel, wpath in self._children(child, cpath):
+                    if wel.tag == "weight":
+                        p["weight"] = self.curve(wel, wpath, join(pptr, "weight"))
+                    else:
+                        p[wel.tag] = self.generic(wel, wpath, join(pptr, wel.tag))
+                paths.append(p)
+            elif child.tag in CURVE_FIELDS:
+                d[child.tag] = self.curve(child, cpath, cptr)
+            else:
+                d[child.tag] = self.generic(child, cpath, cptr)
+        d["paths"] = paths
+        return d
+
+
+def parse_xml(data: bytes) -> Tuple[dict, Dict[str, str]]:
+    """Parse XML bytes into (tree, pointer -> element path). DTDs and entities are refused."""
+    import xml.etree.ElementTree as ET
+
+    import defusedxml
+    from defusedxml.ElementTree import fromstring
+
+    try:
+        root = fromstring(data, forbid_dtd=True, forbid_entities=True, forbid_external=True)
+    except defusedxml.DTDForbidden:
+        raise SceneError("XML with a DOCTYPE is refused (no DTDs, no entities)") from None
+    except defusedxml.EntitiesForbidden:
+        raise SceneError("XML with entity declarations is refused (no DTDs, no entities)") from None
+    except defusedxml.ExternalReferenceForbidden:
+        raise SceneError("XML with external references is refused") from None
+    except ET.ParseError as e:
+        line, col = e.position
+        raise SceneError(f"not well-formed XML (line {line}, column {col + 1})") from None
+    except RecursionError:
+        raise SceneError("not a scene: XML nested too deeply") from None
+    conv = _Converter()
+    return conv.root(root), conv.locations
+
+
+def locate(pointer: str, locations: Dict[str, str]) -> str:
+    """The element path (with @attribute) of a JSON pointer into the converted tree."""
+    if pointer in locations:
+        return locations[pointer]
+    parts = pointer.split("/")
+    for cut in range(len(parts) - 1, 0, -1):
+        prefix = "/".join(parts[:cut])
+        if prefix in locations or (prefix == "" and "" in locations):
+            rest = [p.replace("~1", "/").replace("~0", "~") for p in parts[cut:]]
+            base = locations[prefix]
+            if "@" in base:
+                return base
+            return f"{base}@{rest[0]}" + "".join(f"[{r}]" for r in rest[1:])
+    return pointer

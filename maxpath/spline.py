@@ -1,0 +1,156 @@
+"""Spline evaluation C(u) and shape transforms O(t): semantics.md section 4.
+
+A :class:`PathCurve` is spline 0 of a shape prepared for one parametrization (constant velocity
+on or off). Points are computed in object space and then taken to world space with the shape's
+transform; when that transform is static it is applied once to the control data instead (Bezier
+curves and polylines are affine-invariant), so a frame costs no matrix product.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .model import SampledMatrices, Shape, Spline
+from .timebase import Timebase
+
+STEPS = 100  # polyline steps per segment for constant velocity (section 4)
+
+
+def segment_controls(spline: Spline) -> np.ndarray:
+    """Control points (n_segments, 4, 3) of every segment, line segments as straight Beziers.
+
+    A line segment ``K_i + s (K_{i+1} - K_i)`` is exactly the Bezier whose handles sit at 1/3
+    and 2/3 of the chord, so one formula serves both kinds (section 4).
+    """
+    knots = spline.knots
+    count = len(knots)
+    n = count if spline.closed else count - 1
+    ctrl = np.empty((max(n, 0), 4, 3))
+    for i in range(n):
+        a, b = knots[i], knots[(i + 1) % count]
+        p0, p3 = np.array(a.point, float), np.array(b.point, float)
+        if a.segment == "line":
+            p1, p2 = p0 + (p3 - p0) / 3.0, p0 + 2.0 * (p3 - p0) / 3.0
+        else:
+            p1, p2 = np.array(a.out, float), np.array(b.in_, float)
+        ctrl[i] = (p0, p1, p2, p3)
+    return ctrl
+
+
+def bezier(ctrl: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Cubic Bezier (1-s)^3 P0 + 3(1-s)^2 s P1 + 3(1-s) s^2 P2 + s^3 P3; ctrl (..., 4, 3)."""
+    s = s[..., None]
+    u = 1.0 - s
+    return (u * u * u * ctrl[..., 0, :] + 3.0 * u * u * s * ctrl[..., 1, :]
+            + 3.0 * u * s * s * ctrl[..., 2, :] + s * s * s * ctrl[..., 3, :])
+
+
+class ShapeTransform:
+    """O(t): a static Matrix3 or sampled matrices interpolated per component (scene-format.md)."""
+
+    def __init__(self, transform, tb: Timebase):
+        if isinstance(transform, SampledMatrices):
+            mats = np.asarray(transform.matrices, dtype=np.float64)  # (S, 4, 3)
+            self.static = None if len(mats) > 1 else mats[0]
+            self._mats = mats.reshape(len(mats), 12)
+            self._times = tb.unit_to_ticks_exact(transform.start + transform.step * np.arange(len(mats)))
+        else:
+            self.static = np.asarray(transform, dtype=np.float64)
+
+    def at(self, ticks: np.ndarray) -> np.ndarray:
+        """(F, 4, 3) matrices at the given ticks."""
+        if self.static is not None:
+            return np.broadcast_to(self.static, (len(ticks), 4, 3))
+        times = self._times
+        idx = np.clip(np.searchsorted(times, ticks, side="right") - 1, 0, len(times) - 2)
+        f = np.clip((ticks - times[idx]) / (times[idx + 1] - times[idx]), 0.0, 1.0)[:, None]
+        m = (1.0 - f) * self._mats[idx] + f * self._mats[idx + 1]
+        return m.reshape(len(ticks), 4, 3)
+
+
+def apply_matrix(points: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """Row-vector transform p * M for points (..., 3) and Matrix3 (4, 3) or per-point (..., 4, 3)."""
+    if m.ndim == 2:
+        return points @ m[:3] + m[3]
+    return (points[..., 0:1] * m[..., 0, :] + points[..., 1:2] * m[..., 1, :]
+            + points[..., 2:3] * m[..., 2, :] + m[..., 3, :])
+
+
+class PathCurve:
+    """C(u) of spline 0 of a shape, and its world points C(u) * O(t) (section 4)."""
+
+    def __init__(self, shape: Shape, constant_velocity: bool, tb: Timebase):
+        spline = shape.splines[0]
+        self.name = shape.name
+        self.closed = spline.closed
+        self.constant_velocity = constant_velocity
+        self.transform = ShapeTransform(shape.transform, tb)
+        self.first_knot = np.array(spline.knots[0].point, dtype=np.float64)
+        ctrl = segment_controls(spline)
+        self.n_segments = len(ctrl)
+        if constant_velocity and self.n_segments:
+            # Each segment is replaced by the polyline through B(j/100), j = 0..100; lengths are
+            # measured in object space (section 4).
+            s = np.linspace(0.0, 1.0, STEPS + 1)
+            poly = bezier(ctrl[:, None, :, :], np.broadcast_to(s, (self.n_segments, STEPS + 1)))
+            piece = np.linalg.norm(np.diff(poly, axis=1), axis=2)  # (n, STEPS)
+            seg_len = piece.sum(axis=1)
+            seg_start = np.concatenate([[0.0], np.cumsum(seg_len)[:-1]])
+            cum = seg_start[:, None] + np.concatenate(
+                [np.zeros((self.n_segments, 1)), np.cumsum(piece, axis=1)], axis=1)
+            # flatten: vertex j of segment k is vertex k*STEPS + j (shared at segment ends)
+            self._cum = np.concatenate([cum[:, :-1].ravel(), [seg_start[-1] + seg_len[-1]]])
+            self._vertices_obj = np.concatenate([poly[:, :-1].reshape(-1, 3), poly[-1:, -1]])
+            self.total_length = float(seg_len.sum())
+            self._end_point_obj = self.first_knot if self.closed else np.array(
+                spline.knots[-1].point, dtype=np.float64)
+        vertices = self._vertices_obj if constant_velocity and self.n_segments else None
+        end = self._end_point_obj if constant_velocity and self.n_segments else None
+        self._object_geometry = (ctrl, vertices, self.first_knot, end)
+        m = self.transform.static
+        self._geometry = self._object_geometry if m is None else tuple(
+            None if g is None else apply_matrix(g, m) for g in self._object_geometry)
+
+    def fold_u(self, u: np.ndarray) -> np.ndarray:
+        """maxpath rule for u outside [0, 1]: closed splines wrap, open splines clamp."""
+        if self.closed:
+            return np.where((u >= 0.0) & (u <= 1.0), u, np.mod(u, 1.0))
+        return np.clip(u, 0.0, 1.0)
+
+    def _points(self, u: np.ndarray, geometry) -> np.ndarray:
+        """C(u) with the given control data (world for a static transform, else object)."""
+        ctrl, vertices, first, last = geometry
+        u = self.fold_u(u)
+        if self.n_segments == 0:  # an open spline with a single knot is that point
+            return np.broadcast_to(first, u.shape + (3,)).copy()
+        if not self.constant_velocity:
+            # SIMPLE: n segments share u evenly (section 4)
+            x = u * self.n_segments
+            k = np.minimum(np.floor(x), self.n_segments - 1).astype(np.intp)
+            return bezier(ctrl[k], x - k)
+        if self.total_length <= 0.0:  # a spline of zero length returns its first knot
+            return np.broadcast_to(first, u.shape + (3,)).copy()
+        # NORMALIZED: the point on the polyline at arc length u * L (section 4)
+        cum = self._cum
+        target = u * self.total_length
+        j = np.clip(np.searchsorted(cum, target, side="right") - 1, 0, len(cum) - 2)
+        c0 = cum[j]
+        f = ((target - c0) / (cum[j + 1] - c0))[..., None]
+        v = vertices
+        p = (1.0 - f) * v[j] + f * v[j + 1]
+        end = u >= 1.0  # u = 1 returns the last knot (the first knot of a closed spline)
+        if end.any():
+            p[end] = last
+        return p
+
+    def world(self, u: np.ndarray, mats: np.ndarray | None) -> np.ndarray:
+        """C(u) * O(t) for u (F,) or (F, M) and per-frame matrices (F, 4, 3) (None: static)."""
+        p = self._points(u, self._geometry)
+        if self.transform.static is not None:
+            return p
+        if p.ndim == 3:
+            mats = mats[:, None, :, :]
+        return apply_matrix(p, mats)
+
+    def object_space(self, u: np.ndarray) -> np.ndarray:
+        """C(u) in the shape's object space (for tests and previews)."""
+        return self._points(np.asarray(u, dtype=np.float64), self._object_geometry)

@@ -1,0 +1,42 @@
+"""3ds Max time: integer ticks, 4800 per second (semantics.md section 1)."""
+from __future__ import annotations
+
+import numpy as np
+
+TICKS_PER_SECOND = 4800
+
+
+def round_half_away(x):
+    """Round to the nearest integer, halves away from zero (section 1), as float64."""
+    x = np.asarray(x, dtype=np.float64)
+    return np.sign(x) * np.floor(np.abs(x) + 0.5)
+
+
+class Timebase:
+    """Converts the scene's time unit (frames or ticks) and frame numbers to integer ticks."""
+
+    def __init__(self, fps: float, unit: str = "frame"):
+        self.fps = float(fps)
+        self.unit = unit
+        self.ticks_per_frame = TICKS_PER_SECOND / self.fps
+
+    def unit_to_ticks_exact(self, t):
+        """A time in the scene's unit, in (fractional) ticks."""
+        t = np.asarray(t, dtype=np.float64)
+        return t if self.unit == "tick" else t * self.ticks_per_frame
+
+    def to_ticks(self, t):
+        """A key time or range bound in the scene's unit, rounded to ticks (section 1)."""
+        return round_half_away(self.unit_to_ticks_exact(t))
+
+    def frame_to_ticks(self, frames):
+        """Frame f is tick round(f * ticks_per_frame), halves away from zero (section 1)."""
+        return round_half_away(np.asarray(frames, dtype=np.float64) * self.ticks_per_frame)
+
+    def unit_to_frames(self, t):
+        t = np.asarray(t, dtype=np.float64)
+        return t / self.ticks_per_frame if self.unit == "tick" else t
+
+    def per_tick(self, slope_per_frame):
+        """A tangent given per frame, per tick (section 2)."""
+        return slope_per_frame / self.ticks_per_frame
