@@ -85,7 +85,8 @@ def _with_out_of_range(inner, start: float, end: float, before: str, after: str)
         before = after = "constant"
 
     def fn(t: np.ndarray) -> np.ndarray:
-        out = inner(np.clip(t, start, end))
+        # hold the range ends (np.clip would misorder an inverted range)
+        out = inner(np.where(t < start, start, np.where(t > end, end, t)))
         for side, ort, mask in (("before", before, t < start), ("after", after, t > end)):
             if ort == "constant" or not mask.any():
                 continue
@@ -125,7 +126,8 @@ def _hermite(s, v0, v1, m0, m1):
 
 
 def _segments(times, t):
-    """Segment index and local parameter s in [0, 1] for ticks t already inside the keys."""
+    """Segment index and local parameter s in [0, 1]; outside the keys the end keys hold."""
+    t = np.clip(t, times[0], times[-1])
     k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
     dt = times[k + 1] - times[k]
     return k, (t - times[k]) / dt

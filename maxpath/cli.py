@@ -1,0 +1,170 @@
+"""The ``maxpath`` command line: parses options and calls the library, nothing more.
+
+Heavy modules (numpy, pxr, the writers) are imported inside the commands so that
+``maxpath --help`` stays instant.
+"""
+from __future__ import annotations
+
+import sys
+from typing import List, Optional
+
+import click
+
+from . import __version__
+
+EXIT_USAGE = 2
+
+
+class Settings:
+    def __init__(self, debug=False, verbosity=0):
+        self.debug = debug
+        self.verbosity = verbosity
+
+
+def _settings() -> Settings:
+    ctx = click.get_current_context()
+    root = ctx.find_root()
+    return root.obj if isinstance(root.obj, Settings) else Settings()
+
+
+class MaxpathGroup(click.Group):
+    """Turns every MaxpathError into one line on stderr and exit code 2 (traceback: --debug)."""
+
+    def invoke(self, ctx):
+        from .errors import MaxpathError
+        try:
+            return super().invoke(ctx)
+        except MaxpathError as e:
+            if isinstance(ctx.obj, Settings) and ctx.obj.debug:
+                raise
+            click.echo(f"maxpath: error: {e}", err=True)
+            ctx.exit(EXIT_USAGE)
+        except KeyboardInterrupt:
+            click.echo("maxpath: interrupted", err=True)
+            ctx.exit(130)
+        except (click.exceptions.Exit, click.ClickException, click.Abort):
+            raise
+        except Exception as e:  # a bug: say so in one line unless --debug
+            if isinstance(ctx.obj, Settings) and ctx.obj.debug:
+                raise
+            click.echo(f"maxpath: internal error: {type(e).__name__}: {e} "
+                       "(run with --debug for a traceback and report it)", err=True)
+            ctx.exit(3)
+
+
+def verbosity_options(f):
+    f = click.option("-q", "--quiet", "quiet", is_flag=True, help="Print errors only.")(f)
+    f = click.option("-v", "--verbose", "verbose", count=True, help="Print more detail.")(f)
+    return f
+
+
+def _apply_verbosity(quiet: bool, verbose: int) -> int:
+    s = _settings()
+    if quiet:
+        s.verbosity = -1
+    elif verbose:
+        s.verbosity = max(s.verbosity, verbose)
+    return s.verbosity
+
+
+def info(msg: str, level: int = 0):
+    if _settings().verbosity >= level:
+        click.echo(msg, err=True)
+
+
+def warn(msg: str):
+    if _settings().verbosity >= 0:
+        click.echo(f"maxpath: warning: {msg}", err=True)
+
+
+@click.group(cls=MaxpathGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="maxpath")
+@click.option("--debug", is_flag=True, help="Show a full traceback on errors.")
+@click.pass_context
+def main(ctx, debug):
+    """Evaluate 3ds Max Path Constraints exactly and bake them to USD and glTF."""
+    ctx.obj = Settings(debug=debug)
+
+
+# --- shared option parsing ------------------------------------------------------------------------
+
+def parse_frames(text: Optional[str]):
+    """'A:B[:STEP]' or 'A' -> (start, end, step) in frames; None -> None."""
+    if text is None:
+        return None
+    from .errors import UsageError
+    parts = text.split(":")
+    try:
+        nums = [float(p) for p in parts]
+    except ValueError:
+        raise UsageError(f"--frames: expected A:B[:STEP] with numbers, got {text!r}") from None
+    if len(nums) == 1:
+        nums = [nums[0], nums[0], 1.0]
+    elif len(nums) == 2:
+        nums.append(1.0)
+    elif len(nums) != 3:
+        raise UsageError(f"--frames: expected A:B[:STEP], got {text!r}")
+    start, end, step = nums
+    if step <= 0:
+        raise UsageError(f"--frames: STEP must be positive, got {step:g}")
+    if end < start:
+        raise UsageError(f"--frames: the end ({end:g}) is before the start ({start:g})")
+    return start, end, step
+
+
+def load(path: str, lenient: bool, limits=None):
+    from .readers import Limits, load_scene
+    warnings: List[str] = []
+    scene = load_scene(path, strict=not lenient, limits=limits or Limits(), warnings=warnings)
+    for w in warnings:
+        warn(w)
+    return scene
+
+
+def select_objects(scene, names):
+    from .errors import UsageError
+    if not names:
+        return None
+    known = [o.name for o in scene.objects]
+    for n in names:
+        if n not in known:
+            raise UsageError(f"{scene.file}: --object: no object named {n!r} "
+                             f"(objects: {', '.join(known)})")
+    return list(dict.fromkeys(names))
+
+
+def report_warnings(evaluation):
+    for w in evaluation.warnings:
+        warn(str(w))
+
+
+# --- eval -----------------------------------------------------------------------------------------
+
+@main.command("eval")
+@click.argument("scene", type=click.Path(dir_okay=False))
+@click.option("--object", "objects", multiple=True, metavar="NAME",
+              help="Only this object (repeatable).")
+@click.option("--frames", metavar="A:B[:STEP]", help="Frames to evaluate (default: the scene's range).")
+@click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table",
+              show_default=True, help="Output format.")
+@click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors.")
+@verbosity_options
+def eval_cmd(scene, objects, frames, fmt, lenient, quiet, verbose):
+    """Evaluate SCENE and print world transforms per object and frame.
+
+    --format json prints 3ds Max Matrix3 rows [[X],[Y],[Z],[T]], the numbers
+    `at time t $obj.transform` prints in 3ds Max.
+    """
+    _apply_verbosity(quiet, verbose)
+    from .evaluate import evaluate, frame_range
+    from .report import format_evaluation
+    sc = load(scene, lenient)
+    rng = parse_frames(frames)
+    fr = None if rng is None else frame_range(*rng)
+    ev = evaluate(sc, frames=fr, objects=select_objects(sc, objects))
+    report_warnings(ev)
+    click.echo(format_evaluation(ev, fmt), nl=False)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

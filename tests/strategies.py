@@ -1,0 +1,167 @@
+"""Hypothesis strategies for random scenes, as JSON-shaped trees (scene-format.md).
+
+Trees rather than model objects, so that the same draw exercises the readers too (JSON and the
+XML rendering in ``xml_render``).
+"""
+from __future__ import annotations
+
+import math
+
+from hypothesis import strategies as st
+
+ORTS = ["constant", "cycle", "loop", "ping_pong", "linear", "relative_repeat"]
+TANGENTS = ["smooth", "linear", "step", "fast", "slow", "custom", "flat", "auto"]
+
+coord = st.floats(-200, 200, allow_nan=False, width=32).map(float)
+small = st.floats(-40, 40, allow_nan=False, width=32).map(float)
+
+
+@st.composite
+def key_times(draw, start, end, n):
+    """n strictly increasing key times (frames) spread around [start, end]."""
+    pool = draw(st.lists(st.integers(int(start) - 10, int(end) + 10), min_size=n, max_size=n,
+                         unique=True))
+    frac = draw(st.sampled_from([0.0, 0.0, 0.5, 0.25]))
+    return [t + (frac if i % 2 else 0.0) for i, t in enumerate(sorted(pool))]
+
+
+@st.composite
+def curves(draw, start, end, lo, hi, allow_constant=True):
+    kinds = ["linear", "bezier", "tcb", "sampled"] + (["constant"] if allow_constant else [])
+    kind = draw(st.sampled_from(kinds))
+    value = st.floats(lo, hi, allow_nan=False, width=32).map(float)
+    if kind == "constant":
+        return draw(value)
+    if kind == "sampled":
+        n = draw(st.integers(1, 8))
+        return {"type": "sampled", "start": draw(st.integers(int(start) - 5, int(start) + 5)),
+                "step": draw(st.sampled_from([1, 2, 0.5, 3.5])),
+                "values": draw(st.lists(value, min_size=n, max_size=n))}
+    n = draw(st.integers(1, 5))
+    times = draw(key_times(start, end, n))
+    keys = []
+    for t in times:
+        k = {"time": t, "value": draw(value)}
+        if kind == "bezier":
+            for side in ("in", "out"):
+                k[f"{side}_tangent_type"] = draw(st.sampled_from(TANGENTS))
+                if draw(st.booleans()):
+                    k[f"{side}_tangent"] = draw(st.floats(-20, 20, allow_nan=False, width=32).map(float))
+                if draw(st.booleans()):
+                    k[f"{side}_tangent_length"] = draw(st.floats(0.0, 1.0, width=32).map(float))
+            if draw(st.integers(0, 5)) == 0:
+                k["free_handle"] = True
+                for side in ("in", "out"):
+                    if f"{side}_tangent_length" in k:
+                        k[f"{side}_tangent_length"] = draw(st.floats(0.0, 3.0, width=32).map(float))
+        elif kind == "tcb":
+            for f in ("tension", "continuity", "bias"):
+                if draw(st.booleans()):
+                    k[f] = draw(st.floats(0, 50, width=32).map(float))
+            for f in ("ease_to", "ease_from"):
+                if draw(st.booleans()):
+                    k[f] = draw(st.floats(0, 50, width=32).map(float))
+        keys.append(k)
+    c = {"type": kind, "keys": keys}
+    if draw(st.booleans()):
+        c["ort_before"] = draw(st.sampled_from(ORTS))
+    if draw(st.booleans()):
+        c["ort_after"] = draw(st.sampled_from(ORTS))
+    if draw(st.integers(0, 4)) == 0:
+        a = draw(st.integers(int(times[0]) - 5, int(times[-1]) + 5))
+        c["range"] = [a, a + draw(st.integers(-2, 30))]
+    return c
+
+
+@st.composite
+def rotation_matrix(draw):
+    """A rotation (rows) from a random unit quaternion, optionally scaled per axis."""
+    q = [draw(st.floats(-1, 1, width=32).map(float)) for _ in range(4)]
+    n = math.sqrt(sum(c * c for c in q))
+    if n < 1e-3:
+        q, n = [0.0, 0.0, 0.0, 1.0], 1.0
+    x, y, z, w = (c / n for c in q)
+    m = [[1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w)],
+         [2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w)],
+         [2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)]]
+    if draw(st.booleans()):
+        s = [draw(st.floats(0.25, 3, width=32).map(float)) for _ in range(3)]
+        m = [[v * s[i] for v in row] for i, row in enumerate(m)]
+    return m
+
+
+@st.composite
+def matrix3(draw):
+    rows = draw(rotation_matrix())
+    return rows + [[draw(small), draw(small), draw(small)]]
+
+
+@st.composite
+def shapes(draw, name, start, end):
+    n = draw(st.integers(1, 6))
+    knots = []
+    for _ in range(n):
+        p = [draw(coord) for _ in range(3)]
+        if draw(st.integers(0, 2)) == 0:
+            p[2] = 0.0  # flat paths are common
+        k = {"point": p,
+             "in": [p[i] + draw(small) for i in range(3)],
+             "out": [p[i] + draw(small) for i in range(3)]}
+        if draw(st.integers(0, 3)) == 0:
+            k["segment"] = "line"
+        knots.append(k)
+    shape = {"name": name, "splines": [{"closed": draw(st.booleans()), "knots": knots}]}
+    kind = draw(st.sampled_from(["none", "static", "static", "sampled"]))
+    if kind == "static":
+        shape["transform"] = draw(matrix3())
+    elif kind == "sampled":
+        count = draw(st.integers(1, 4))
+        shape["transform"] = {"type": "sampled", "start": start,
+                              "step": max(1, (end - start) // max(count - 1, 1)),
+                              "matrices": [draw(matrix3()) for _ in range(count)]}
+    return shape
+
+
+@st.composite
+def scenes(draw, max_objects=2):
+    fps = draw(st.sampled_from([30, 24, 25, 60, 29.97]))
+    start = draw(st.integers(-5, 10))
+    end = start + draw(st.integers(0, 40))
+    n_shapes = draw(st.integers(1, 3))
+    shape_list = [draw(shapes(f"Shape{i}", start, end)) for i in range(n_shapes)]
+    objects = []
+    for i in range(draw(st.integers(1, max_objects))):
+        paths = []
+        for _ in range(draw(st.integers(1, 3))):
+            p = {"shape": f"Shape{draw(st.integers(0, n_shapes - 1))}"}
+            if draw(st.booleans()):
+                p["weight"] = draw(curves(start, end, -20, 100))
+            paths.append(p)
+        pc = {"paths": paths}
+        if draw(st.integers(0, 4)):
+            pc["percent"] = draw(curves(start, end, -150, 250))
+        for flag in ("follow", "bank", "allow_upside_down", "constant_velocity", "loop",
+                     "relative", "flip"):
+            if draw(st.booleans()):
+                pc[flag] = draw(st.booleans())
+        if pc.get("bank"):
+            pc["follow"] = draw(st.sampled_from([True, True, False]))
+            if draw(st.booleans()):
+                pc["bank_amount"] = draw(curves(start, end, -2, 2))
+            if draw(st.booleans()):
+                pc["smoothness"] = draw(curves(start, end, 0, 5))
+        if draw(st.booleans()):
+            pc["relative_offset"] = [draw(small) for _ in range(3)]
+        if draw(st.booleans()):
+            pc["axis"] = draw(st.sampled_from(["x", "y", "z", 0, 1, 2]))
+        o = {"name": f"Object{i}", "path_constraint": pc}
+        if draw(st.booleans()):
+            o["local_rotation"] = [draw(st.floats(-1, 1, width=32).map(float)) for _ in range(3)] + [1.0]
+        if draw(st.booleans()):
+            o["local_scale"] = [draw(st.floats(0.125, 4, width=32).map(float)) for _ in range(3)]
+        if draw(st.booleans()):
+            o["base_position"] = [draw(small) for _ in range(3)]
+        objects.append(o)
+    return {"maxpath": 1, "units": {"meters_per_unit": draw(st.sampled_from([0.0254, 1.0, 0.01]))},
+            "time": {"fps": fps, "start": start, "end": end},
+            "shapes": shape_list, "objects": objects}

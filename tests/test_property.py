@@ -1,0 +1,49 @@
+"""Property tests: the vectorized evaluator agrees with the plain scalar reference on random
+scenes covering every flag, curve type, ORT, spline kind and transform kind; JSON and XML of the
+same scene give identical results."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+from hypothesis import given, note
+
+import maxpath
+import scalar_reference as ref
+from helpers import assert_rotations_close
+from maxpath.readers import loads_scene
+from strategies import scenes
+from xml_render import render
+
+
+def _frames(scene):
+    # integer frames plus a few sub-frames, to cover tick rounding
+    f = maxpath.evaluate.__globals__["scene_frames"](scene)
+    extra = np.array([f[0] - 3.5, f[0] + 0.25, f[-1] + 2.75])
+    return np.concatenate([f[:: max(1, len(f) // 12)], extra])
+
+
+@given(scenes())
+def test_vectorized_matches_scalar(tree):
+    scene = loads_scene(json.dumps(tree).encode(), "json")
+    frames = _frames(scene)
+    ev = maxpath.evaluate(scene, frames=frames, chunk=7)  # small chunks: chunking is exercised
+    for obj in scene.objects:
+        m = ev.objects[obj.name]
+        for i, f in enumerate(frames):
+            pos, rot = ref.evaluate_frame(scene, obj, float(f))
+            note(f"object {obj.name} frame {f}")
+            scale = 1.0 + max(abs(c) for c in pos)
+            np.testing.assert_allclose(m.positions[i], pos, rtol=0, atol=1e-7 * scale)
+            assert_rotations_close(m.rotations[i], rot, atol=1e-9, context=f"frame {f}")
+        assert np.isfinite(m.positions).all() and np.isfinite(m.rotations).all()
+
+
+@given(scenes())
+def test_json_and_xml_give_identical_results(tree):
+    a = loads_scene(json.dumps(tree).encode(), "json")
+    b = loads_scene(render(tree).encode(), "xml")
+    ea, eb = maxpath.evaluate(a), maxpath.evaluate(b)
+    for name in ea.objects:
+        np.testing.assert_array_equal(ea.objects[name].positions, eb.objects[name].positions)
+        np.testing.assert_array_equal(ea.objects[name].rotations, eb.objects[name].rotations)
