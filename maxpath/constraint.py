@@ -56,15 +56,31 @@ def fold_percent(per: np.ndarray, loop: bool) -> np.ndarray:
     return per
 
 
+def norm(v: np.ndarray) -> np.ndarray:
+    """|v| over the last axis."""
+    return np.sqrt(np.einsum("...i,...i->...", v, v))
+
+
 def normalize(v: np.ndarray) -> np.ndarray:
     """N(v) over the last axis; zero vectors stay zero (callers guard the cases that matter)."""
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(n > 0.0, v / np.where(n > 0.0, n, 1.0), 0.0)
+    n = norm(v)
+    with np.errstate(divide="ignore"):
+        inv = 1.0 / n
+    inv[n == 0.0] = 0.0
+    return v * inv[..., None]
 
 
-def norm(v: np.ndarray) -> np.ndarray:
-    return np.sqrt(np.einsum("...i,...i->...", v, v))
+def pre_rotate_rows(rot: np.ndarray, axis: int, angle: np.ndarray) -> np.ndarray:
+    """R = R_axis(a) R for row-vector rotations (3ds Max PreRotateX/Y/Z, section 6.5).
+
+    Equivalent to ``pre_rotation(axis, a) @ rot`` but touches only the two rows that change.
+    """
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    i, j = {0: (1, 2), 1: (2, 0), 2: (0, 1)}[axis]
+    ri, rj = rot[:, i].copy(), rot[:, j]
+    rot[:, i] = c * ri + s * rj
+    rot[:, j] = -s * ri + c * rj
+    return rot
 
 
 def pre_rotation(axis: int, angle: np.ndarray) -> np.ndarray:
@@ -155,7 +171,8 @@ class ObjectEvaluator:
         if zero.any():
             rot[zero] = np.eye(3)
         # section 7: world = S_local * R_local * [R | pos]; rotations keep R_local * R (unit)
-        rot = np.matmul(self.local, rot)
+        if not np.array_equal(self.local, np.eye(3)):
+            rot = np.matmul(self.local, rot)
         return ChunkResult(pos, rot, cond)
 
     # -- section 6 --------------------------------------------------------------------------------
@@ -212,9 +229,7 @@ class ObjectEvaluator:
             angle = self._bank(ticks, u, mats, cond)
             if pc.flip:
                 angle = -angle
-            active = angle != 0.0
-            if active.any():
-                rot[active] = np.matmul(pre_rotation(pc.axis, angle[active]), rot[active])
+            rot = pre_rotate_rows(rot, pc.axis, angle)
         if tiny.any():  # no tangent at all: identity, no axis swap, no bank
             rot[tiny] = np.eye(3)
             for key in ("vertical", "no_normal", "zero_bank_chord"):
@@ -269,16 +284,19 @@ class ObjectEvaluator:
         steps = np.zeros(len(u))
         active = np.ones(len(u), dtype=bool)
         zero_chord = np.zeros(len(u), dtype=bool)
+        n1, n2 = norm(p1), norm(p2)
         for _ in range(BANK_STEPS):
-            p0, p1 = p1, p2
+            p0, p1, n0, n1 = p1, p2, n1, n2
             if not path.closed:
                 active &= ~(uu > 1.0)  # an open spline stops at its end
             uu = np.fmod(uu, 1.0)      # C fmod: keeps the sign
             p2 = path.world(uu, m)
+            n2 = norm(p2)
             v0 = normalize(p2 - p1)
-            v1 = normalize(p1 - p0)
-            chord = norm(p1 - p0)
-            zc = chord <= EPS_CHORD * np.maximum(norm(p1), norm(p0))
+            d1 = p1 - p0
+            chord = norm(d1)
+            v1 = normalize(d1)
+            zc = chord <= EPS_CHORD * np.maximum(n1, n0)
             with np.errstate(divide="ignore", invalid="ignore"):
                 term = (v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]) * amount / chord
             cv += np.where(active & ~zc, term, 0.0)

@@ -14,7 +14,7 @@ from .constraint import CONDITIONS, ObjectEvaluator
 from .model import Scene
 from .timebase import Timebase
 
-DEFAULT_CHUNK = 1 << 16
+DEFAULT_CHUNK = 1 << 14  # measured: temporaries stay in cache
 
 
 @dataclass(frozen=True)

@@ -103,22 +103,44 @@ class PathCurve:
             self.total_length = float(seg_len.sum())
             self._end_point_obj = self.first_knot if self.closed else np.array(
                 spline.knots[-1].point, dtype=np.float64)
-        vertices = self._vertices_obj if constant_velocity and self.n_segments else None
-        end = self._end_point_obj if constant_velocity and self.n_segments else None
-        self._object_geometry = (ctrl, vertices, self.first_knot, end)
+        cv = constant_velocity and self.n_segments
+        vertices = self._vertices_obj if cv else None
+        end = self._end_point_obj if cv else None
+        self._object_geometry = (ctrl, self._piece_table(vertices), self.first_knot, end)
         m = self.transform.static
-        self._geometry = self._object_geometry if m is None else tuple(
-            None if g is None else apply_matrix(g, m) for g in self._object_geometry)
+        if m is None:
+            self._geometry = self._object_geometry
+        else:
+            self._geometry = (apply_matrix(ctrl, m), self._piece_table(
+                None if vertices is None else apply_matrix(vertices, m)),
+                apply_matrix(self.first_knot, m), None if end is None else apply_matrix(end, m))
+
+    def _piece_table(self, vertices):
+        """Per polyline piece j: V_j, V_j+1 - V_j, cum_j and 1/len_j, each contiguous so that a
+        lookup is a few fast gathers. Zero-length pieces are never selected (searchsorted
+        'right' finds cum_j <= L < cum_j+1)."""
+        if vertices is None:
+            return None
+        cum = self._cum
+        piece = np.diff(cum)
+        with np.errstate(divide="ignore"):
+            inv = np.where(piece > 0, 1.0 / np.where(piece > 0, piece, 1.0), 0.0)
+        return (np.ascontiguousarray(vertices[:-1]), np.diff(vertices, axis=0),
+                np.ascontiguousarray(cum[:-1]), inv)
 
     def fold_u(self, u: np.ndarray) -> np.ndarray:
         """maxpath rule for u outside [0, 1]: closed splines wrap, open splines clamp."""
         if self.closed:
-            return np.where((u >= 0.0) & (u <= 1.0), u, np.mod(u, 1.0))
+            outside = (u < 0.0) | (u > 1.0)
+            if outside.any():
+                u = u.copy()
+                u[outside] = np.mod(u[outside], 1.0)
+            return u
         return np.clip(u, 0.0, 1.0)
 
     def _points(self, u: np.ndarray, geometry) -> np.ndarray:
         """C(u) with the given control data (world for a static transform, else object)."""
-        ctrl, vertices, first, last = geometry
+        ctrl, table, first, last = geometry
         u = self.fold_u(u)
         if self.n_segments == 0:  # an open spline with a single knot is that point
             return np.broadcast_to(first, u.shape + (3,)).copy()
@@ -126,17 +148,17 @@ class PathCurve:
             # SIMPLE: n segments share u evenly (section 4)
             x = u * self.n_segments
             k = np.minimum(np.floor(x), self.n_segments - 1).astype(np.intp)
-            return bezier(ctrl[k], x - k)
+            return bezier(np.take(ctrl, k, axis=0), x - k)
         if self.total_length <= 0.0:  # a spline of zero length returns its first knot
             return np.broadcast_to(first, u.shape + (3,)).copy()
         # NORMALIZED: the point on the polyline at arc length u * L (section 4)
-        cum = self._cum
         target = u * self.total_length
-        j = np.clip(np.searchsorted(cum, target, side="right") - 1, 0, len(cum) - 2)
-        c0 = cum[j]
-        f = ((target - c0) / (cum[j + 1] - c0))[..., None]
-        v = vertices
-        p = (1.0 - f) * v[j] + f * v[j + 1]
+        start, delta, cum, inv = table
+        j = np.searchsorted(self._cum, target, side="right") - 1
+        np.clip(j, 0, len(cum) - 1, out=j)
+        f = (target - np.take(cum, j)) * np.take(inv, j)
+        p = np.take(start, j, axis=0)
+        p += f[..., None] * np.take(delta, j, axis=0)  # (1-f) V_j + f V_j+1
         end = u >= 1.0  # u = 1 returns the last knot (the first knot of a closed spline)
         if end.any():
             p[end] = last
