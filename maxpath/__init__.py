@@ -3,14 +3,35 @@
     >>> from maxpath import load_scene, evaluate
     >>> ev = evaluate(load_scene("samples/aircraft_circuit.json"))
     >>> ev.objects["Plane"].positions.shape
+
+The public names are imported on first use, so that ``import maxpath`` (and ``maxpath --help``)
+does not pay for numpy or pxr.
 """
 from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from .errors import MaxpathError, SceneError  # noqa: E402
-from .evaluate import Evaluation, ObjectMotion, evaluate  # noqa: E402
-from .readers import Limits, load_scene, loads_scene  # noqa: E402
+_EXPORTS = {
+    "load_scene": "readers", "loads_scene": "readers", "Limits": "readers",
+    "validate_file": "readers",
+    "evaluate": "evaluation", "Evaluation": "evaluation", "ObjectMotion": "evaluation",
+    "bake": "pipeline", "BakeOptions": "pipeline",
+    "MaxpathError": "errors", "SceneError": "errors",
+    "compare": "comparison", "DiffResult": "comparison",
+}
 
-__all__ = ["load_scene", "loads_scene", "evaluate", "Evaluation", "ObjectMotion", "Limits",
-           "MaxpathError", "SceneError", "__version__"]
+__all__ = sorted(_EXPORTS) + ["__version__"]
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        import importlib
+        module = importlib.import_module(f".{_EXPORTS[name]}", __name__)
+        value = getattr(module, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'maxpath' has no attribute {name!r}")
+
+
+def __dir__():
+    return __all__

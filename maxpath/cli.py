@@ -156,7 +156,7 @@ def eval_cmd(scene, objects, frames, fmt, lenient, quiet, verbose):
     `at time t $obj.transform` prints in 3ds Max.
     """
     _apply_verbosity(quiet, verbose)
-    from .evaluate import evaluate, frame_range
+    from .evaluation import evaluate, frame_range
     from .report import format_evaluation
     sc = load(scene, lenient)
     rng = parse_frames(frames)
@@ -164,6 +164,67 @@ def eval_cmd(scene, objects, frames, fmt, lenient, quiet, verbose):
     ev = evaluate(sc, frames=fr, objects=select_objects(sc, objects))
     report_warnings(ev)
     click.echo(format_evaluation(ev, fmt), nl=False)
+
+
+# --- bake -----------------------------------------------------------------------------------------
+
+def bake_options(f):
+    """Options shared by ``bake`` and ``batch``."""
+    opts = [
+        click.option("--frames", metavar="A:B[:STEP]", help="Frames to bake (default: the scene's range)."),
+        click.option("--substeps", type=click.IntRange(1, 1000), default=1, show_default=True,
+                     help="Samples per frame (motion blur, slow motion)."),
+        click.option("--object", "objects", multiple=True, metavar="NAME",
+                     help="Only this object (repeatable)."),
+        click.option("--up-axis", type=click.Choice(["z", "y"]), default="z", show_default=True,
+                     help="USD up axis (glTF is always Y up)."),
+        click.option("--xform", type=click.Choice(["ops", "matrix"]), default="ops", show_default=True,
+                     help="USD: translate/orient/scale ops, or one matrix op."),
+        click.option("--no-paths", is_flag=True, help="Do not write the path shapes."),
+        click.option("--markers", is_flag=True, help="glTF: an axis tripod on each object."),
+        click.option("--embed/--no-embed", default=True, show_default=True,
+                     help=".gltf: embed buffers (or write a side .bin)."),
+        click.option("--max-frames", type=click.IntRange(1), default=10_000_000, show_default=True,
+                     help="Refuse bakes with more samples per object."),
+        click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors."),
+    ]
+    for o in reversed(opts):
+        f = o(f)
+    return f
+
+
+def make_bake_options(frames, substeps, objects, up_axis, xform, no_paths, markers, embed,
+                      max_frames, **_):
+    from .pipeline import BakeOptions
+    return BakeOptions(frames=parse_frames(frames), substeps=substeps,
+                       objects=list(objects) or None, up_axis=up_axis, xform=xform,
+                       paths=not no_paths, markers=markers, embed=embed, max_frames=max_frames)
+
+
+@main.command()
+@click.argument("scene", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              help="Output file: .usda .usdc .usdz .gltf .glb")
+@click.option("--format", "fmt", type=click.Choice(["usda", "usdc", "usdz", "gltf", "glb"]),
+              help="Output format (default: from the extension).")
+@bake_options
+@verbosity_options
+def bake(scene, output, fmt, quiet, verbose, lenient, **kw):
+    """Bake SCENE's constrained objects into a USD or glTF file."""
+    _apply_verbosity(quiet, verbose)
+    import time
+    from .pipeline import bake as run_bake
+    from .pipeline import format_of
+    t0 = time.perf_counter()
+    format_of(output, fmt)  # a bad extension is reported before any work
+    sc = load(scene, lenient)
+    options = make_bake_options(**kw)
+    select_objects(sc, options.objects)
+    report = run_bake(sc, output, options, fmt)
+    for w in report.warnings:
+        warn(w)
+    info(f"wrote {report.output} ({report.format}): {report.objects} objects x "
+         f"{report.samples} samples in {time.perf_counter() - t0:.2f} s")
 
 
 if __name__ == "__main__":  # pragma: no cover

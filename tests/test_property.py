@@ -11,6 +11,7 @@ from hypothesis import given, note
 import maxpath
 import scalar_reference as ref
 from helpers import assert_rotations_close
+from maxpath.evaluation import scene_frames
 from maxpath.readers import loads_scene
 from strategies import scenes
 from xml_render import render
@@ -18,7 +19,7 @@ from xml_render import render
 
 def _frames(scene):
     # integer frames plus a few sub-frames, to cover tick rounding
-    f = maxpath.evaluate.__globals__["scene_frames"](scene)
+    f = scene_frames(scene)
     extra = np.array([f[0] - 3.5, f[0] + 0.25, f[-1] + 2.75])
     return np.concatenate([f[:: max(1, len(f) // 12)], extra])
 

@@ -1,0 +1,67 @@
+"""Atomic output: write beside the target, rename into place only when complete (output.md).
+
+A failed or interrupted write leaves no partial file and never touches an existing target.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+from typing import Iterator, List
+
+from .errors import OutputError
+
+
+def temp_name(target: str) -> str:
+    """A hidden name beside ``target`` with the same extension (USD picks formats by it)."""
+    d, base = os.path.split(os.path.abspath(target))
+    stem, ext = os.path.splitext(base)
+    return os.path.join(d, f".{stem}.maxpath-{secrets.token_hex(4)}.tmp{ext}")
+
+
+def check_target(target: str, inputs: List[str] = ()) -> None:
+    """Refuse a target that is one of the inputs or whose folder cannot be written."""
+    target_abs = os.path.abspath(target)
+    for src in inputs:
+        if src and os.path.exists(src) and os.path.exists(target_abs) and os.path.samefile(src, target_abs):
+            raise OutputError(f"{target}: refusing to overwrite the input scene")
+        if src and os.path.abspath(src) == target_abs:
+            raise OutputError(f"{target}: refusing to overwrite the input scene")
+    folder = os.path.dirname(target_abs)
+    if not os.path.isdir(folder):
+        raise OutputError(f"{target}: the output folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"{target}: the output folder {folder} is not writable")
+    if os.path.isdir(target_abs):
+        raise OutputError(f"{target}: is a directory")
+
+
+@contextlib.contextmanager
+def atomic_outputs(*targets: str) -> Iterator[List[str]]:
+    """Yield temporary paths for ``targets``; rename them all into place if the body succeeds.
+
+    On any exception (KeyboardInterrupt included) the temporaries are removed and the targets
+    are left as they were.
+    """
+    temps = [temp_name(t) for t in targets]
+    try:
+        yield temps
+        for tmp in temps:
+            if not os.path.exists(tmp):
+                raise OutputError(f"{tmp}: the writer produced no file")
+        for tmp, target in zip(temps, targets):
+            os.replace(tmp, target)
+    except BaseException:
+        for tmp in temps:
+            with contextlib.suppress(OSError):
+                os.remove(tmp)
+        raise
+
+
+def write_bytes_atomic(target: str, data: bytes) -> None:
+    with atomic_outputs(target) as (tmp,):
+        try:
+            with open(tmp, "wb") as fh:
+                fh.write(data)
+        except OSError as e:
+            raise OutputError(f"{target}: cannot write: {e.strerror}") from None
