@@ -21,10 +21,10 @@ from ..errors import OutputError
 T = Sdf.ValueTypeNames
 
 
-def legal_names(names: List[str]) -> Dict[str, str]:
+def legal_names(names: List[str], reserved=()) -> Dict[str, str]:
     """Source name -> a legal, unique USD prim name (Tf.MakeValidIdentifier, then _1, _2...)."""
     out: Dict[str, str] = {}
-    taken = set()
+    taken = set(reserved)
     for n in names:
         base = Tf.MakeValidIdentifier(n) if n else "_"
         cand, i = base, 0
@@ -64,7 +64,8 @@ def build_layer(layer, data, options) -> None:
     root.SetInfo("metersPerUnit", float(data.meters_per_unit))
     with Sdf.ChangeBlock():
         world = Sdf.PrimSpec(root, "World", Sdf.SpecifierDef, "Xform")
-        names = legal_names([o.name for o in data.objects] + (["Paths"] if data.paths else []))
+        # /World/Paths holds the path shapes (output.md): an object called "Paths" becomes Paths_1
+        names = legal_names([o.name for o in data.objects], reserved=["Paths"] if data.paths else [])
         for obj in data.objects:
             prim = Sdf.PrimSpec(world, names[obj.name], Sdf.SpecifierDef, "Xform")
             prim.SetInfo("displayName", obj.name)
@@ -89,7 +90,7 @@ def build_layer(layer, data, options) -> None:
             a = _attr(prim, "xformOpOrder", T.TokenArray, uniform=True)
             a.default = Vt.TokenArray(order)
         if data.paths:
-            _author_paths(layer, world, names["Paths"], data, times)
+            _author_paths(layer, world, "Paths", data, times)
 
 
 def _author_paths(layer, world, scope_name, data, times):

@@ -1,0 +1,200 @@
+"""Regenerate the scenes in samples/ (run from the repository root: python tools/make_samples.py).
+
+The scenes are written the way the 3ds Max exporter writes them: absolute knot positions and
+handles in object space, every Bezier key with its tangents, and booleans spelled out. The
+`reference` block of exporter_output.json is maxpath's own evaluation rounded to float32, to show
+the block's shape; it is not a 3ds Max measurement.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.join(ROOT, "tests"))
+
+K = 4.0 / 3.0 * (math.sqrt(2) - 1)
+
+
+def smooth_loop(points, closed=True):
+    """Knots through points with Catmull-Rom-like handles (a third of the neighbour chord)."""
+    n = len(points)
+    knots = []
+    for i, p in enumerate(points):
+        prev = points[(i - 1) % n] if closed or i > 0 else p
+        nxt = points[(i + 1) % n] if closed or i < n - 1 else p
+        d = [(nxt[k] - prev[k]) / 6.0 for k in range(3)]
+        knots.append({"point": list(p), "in": [round(p[k] - d[k], 4) for k in range(3)],
+                      "out": [round(p[k] + d[k], 4) for k in range(3)], "segment": "curve",
+                      "type": "smooth"})
+    return {"closed": closed, "knots": knots}
+
+
+def bezier_key(t, v, slope_in, slope_out, kind="smooth"):
+    return {"time": t, "value": v, "in_tangent": -slope_in, "out_tangent": slope_out,
+            "in_tangent_type": kind, "out_tangent_type": kind,
+            "in_tangent_length": 1 / 3, "out_tangent_length": 1 / 3}
+
+
+def header(name, end, fps=30):
+    return {"maxpath": 1,
+            "source": {"application": "3ds Max 2025", "file": f"{name}.max",
+                       "exported": "2026-12-01T10:00:00Z", "exporter": "maxpath_export.ms 1.0"},
+            "units": {"meters_per_unit": 0.0254}, "time": {"fps": fps, "start": 0, "end": end}}
+
+
+def aircraft():
+    pts = []
+    for i in range(8):
+        t = 2 * math.pi * i / 8
+        rx, ry = 2400, 1300
+        pts.append((round(rx * math.cos(t), 2), round(ry * math.sin(t), 2),
+                    round(600 + 120 * math.sin(2 * t), 2)))
+    s = header("aircraft_circuit", 480)
+    s["shapes"] = [{"name": "Circuit", "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]],
+                    "splines": [smooth_loop(pts)]}]
+    s["objects"] = [{"name": "Cessna_172", "path_constraint": {
+        "paths": [{"shape": "Circuit", "weight": 50}],
+        "percent": {"type": "linear", "keys": [{"time": 0, "value": 0}, {"time": 480, "value": 100}],
+                    "ort_after": "cycle"},
+        "follow": True, "bank": True, "bank_amount": 0.8, "smoothness": 0.6,
+        "constant_velocity": True, "loop": True, "axis": "y", "flip": False}}]
+    return s
+
+
+def coaster():
+    r = 800.0
+    h = r * K
+    # run-in along +X, a vertical loop in the XZ plane, run-out
+    knots = [
+        {"point": [-3000, 0, 0], "in": [-3400, 0, 0], "out": [-2000, 0, 0], "segment": "line"},
+        {"point": [0, 0, 0], "in": [-h, 0, 0], "out": [h, 0, 0]},
+        {"point": [r, 0, r], "in": [r, 0, r - h], "out": [r, 0, r + h]},
+        {"point": [0, 0, 2 * r], "in": [h, 0, 2 * r], "out": [-h, 0, 2 * r]},
+        {"point": [-r, 0, r], "in": [-r, 0, r + h], "out": [-r, 0, r - h]},
+        {"point": [0, 60, 0], "in": [-h, 60, 0], "out": [h, 60, 0], "segment": "line"},
+        {"point": [3000, 60, 0], "in": [2000, 60, 0], "out": [3400, 60, 0]},
+    ]
+    s = header("roller_coaster_loop", 300)
+    s["shapes"] = [{"name": "Track", "splines": [{"closed": False, "knots": knots}]}]
+    s["objects"] = [{"name": "Car01", "local_scale": [1, 1, 1], "path_constraint": {
+        "paths": [{"shape": "Track"}],
+        "percent": {"type": "bezier", "keys": [bezier_key(0, 0, 0.2, 0.2), bezier_key(300, 100, 0.45, 0.45)]},
+        "follow": True, "allow_upside_down": True, "constant_velocity": True, "loop": False}}]
+    return s
+
+
+def dolly():
+    pts = [(-600, -900, 160), (-200, -700, 165), (250, -720, 170), (600, -400, 175)]
+    s = header("camera_dolly", 200, fps=24)
+    s["shapes"] = [{"name": "DollyTrack", "splines": [smooth_loop(pts, closed=False)]}]
+    s["objects"] = [{"name": "Camera001", "path_constraint": {
+        "paths": [{"shape": "DollyTrack", "weight": 100}],
+        "percent": {"type": "tcb", "keys": [
+            {"time": 0, "value": 0, "tension": 25, "continuity": 25, "bias": 25, "ease_to": 0, "ease_from": 50},
+            {"time": 120, "value": 70, "tension": 30, "continuity": 25, "bias": 25, "ease_to": 10, "ease_from": 10},
+            {"time": 200, "value": 100, "tension": 25, "continuity": 25, "bias": 25, "ease_to": 50, "ease_from": 0}]},
+        "follow": True, "axis": "z", "flip": True, "constant_velocity": True, "loop": False},
+        "local_rotation": [0.0, 0.0, 0.0, 1.0]}]
+    return s
+
+
+def blend():
+    a = smooth_loop([(0, 0, 0), (500, 300, 0), (1000, 0, 50), (1500, 300, 100)], closed=False)
+    b = smooth_loop([(0, 800, 200), (500, 600, 250), (1000, 900, 250), (1500, 700, 200)], closed=False)
+    s = header("blend_two_paths", 150)
+    s["shapes"] = [{"name": "Road", "splines": [a]},
+                   {"name": "Bridge", "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 40]],
+                    "splines": [b]}]
+    s["objects"] = [{"name": "Drone", "path_constraint": {
+        "paths": [
+            {"shape": "Road", "weight": {"type": "bezier", "keys": [
+                bezier_key(0, 100, 0, 0, "flat"), bezier_key(60, 100, 0, 0, "flat"),
+                bezier_key(110, 0, 0, 0, "flat")]}},
+            {"shape": "Bridge", "weight": {"type": "bezier", "keys": [
+                bezier_key(0, 0, 0, 0, "flat"), bezier_key(60, 0, 0, 0, "flat"),
+                bezier_key(110, 100, 0, 0, "flat")]}}],
+        "follow": True, "bank": True, "bank_amount": 0.3, "smoothness": 1.0}}]
+    return s
+
+
+def relative():
+    s = header("relative_offset", 120)
+    s["shapes"] = [{"name": "Rail", "splines": [smooth_loop(
+        [(0, 0, 0), (400, 150, 0), (800, 0, 0), (1200, 150, 0)], closed=False)]}]
+    s["objects"] = [{"name": "Wagon_Left", "path_constraint": {
+        "paths": [{"shape": "Rail"}], "follow": True, "relative": True,
+        "relative_offset": [0, 60, 25]}},
+        {"name": "Wagon_Right", "path_constraint": {
+            "paths": [{"shape": "Rail"}], "follow": True, "relative": True,
+            "relative_offset": [0, -60, 25]}}]
+    return s
+
+
+def patrol():
+    pts = [(0, 0, 0), (1200, 0, 0), (1200, 800, 0), (300, 800, 0), (300, 400, 0)]
+    knots = [{"point": list(p), "in": list(p), "out": list(p), "segment": "line", "type": "corner"}
+             for p in pts]
+    s = header("patrol_line_segments", 400)
+    s["shapes"] = [{"name": "PatrolRoute", "splines": [{"closed": False, "knots": knots}]}]
+    s["objects"] = [{"name": "Guard", "path_constraint": {
+        "paths": [{"shape": "PatrolRoute", "weight": 50}],
+        "percent": {"type": "linear", "keys": [{"time": 0, "value": 0}, {"time": 100, "value": 100}],
+                    "ort_before": "constant", "ort_after": "ping_pong"},
+        "follow": True, "constant_velocity": True, "loop": False, "axis": "x"}}]
+    return s
+
+
+def exporter_output():
+    """A scene shaped exactly like maxpath_export.ms writes it, with a reference block."""
+    import maxpath
+    from maxpath.readers import loads_scene
+    s = header("exporter_output", 60)
+    s["source"]["file"] = "C:\\\\projects\\\\shot010\\\\layout_v003.max"
+    s["shapes"] = [{"name": "Line001", "transform": {"type": "sampled", "start": 0, "step": 1, "matrices": [
+        [[1, 0, 0], [0, 1, 0], [0, 0, 1], [round(2 * f, 4), 0, 0]] for f in range(61)]},
+        "splines": [smooth_loop([(0, 0, 0), (300, 200, 0), (600, 0, 80)], closed=False)]}]
+    s["objects"] = [{"name": "Box001", "local_rotation": [0, 0, 0, 1], "local_scale": [1, 1, 1],
+                     "base_position": [10, 20, 0], "path_constraint": {
+        "paths": [{"shape": "Line001", "weight": {"type": "bezier", "keys": [bezier_key(0, 50, 0, 0)],
+                                                   "ort_before": "constant", "ort_after": "constant"}}],
+        "percent": {"type": "bezier", "keys": [bezier_key(0, 0, 5 / 3, 5 / 3), bezier_key(60, 100, 5 / 3, 5 / 3)],
+                    "ort_before": "constant", "ort_after": "constant"},
+        "follow": True, "bank": False, "bank_amount": 0.5, "smoothness": 0.5,
+        "allow_upside_down": False, "constant_velocity": True, "loop": True, "relative": False,
+        "relative_offset": [0, 0, 0], "axis": "x", "flip": False}}]
+    scene = loads_scene(json.dumps(s).encode())
+    m = maxpath.evaluate(scene).objects["Box001"]
+    import numpy as np
+    mats = np.asarray(m.matrices, dtype=np.float32).astype(float)
+    s["objects"][0]["reference"] = {"times": [int(f) for f in m.frames],
+                                    "transforms": [[[float(f"{v:.7g}") for v in row] for row in mat]
+                                                   for mat in mats]}
+    return s
+
+
+SAMPLES = {"aircraft_circuit": aircraft, "roller_coaster_loop": coaster, "camera_dolly": dolly,
+           "blend_two_paths": blend, "relative_offset": relative, "patrol_line_segments": patrol,
+           "exporter_output": exporter_output}
+
+
+def main():
+    from xml_render import render
+    out = os.path.join(ROOT, "samples")
+    for name, fn in SAMPLES.items():
+        scene = fn()
+        with open(os.path.join(out, f"{name}.json"), "w") as fh:
+            json.dump(scene, fh, indent=1)
+            fh.write("\n")
+        if name in ("patrol_line_segments", "aircraft_circuit"):
+            with open(os.path.join(out, f"{name}.xml"), "w") as fh:
+                fh.write(render(scene))
+    print("wrote", ", ".join(SAMPLES))
+
+
+if __name__ == "__main__":
+    main()
