@@ -122,6 +122,18 @@ def shapes(draw, name, start, end):
     return shape
 
 
+def _snap_small(curve, below=0.01):
+    snap = lambda v: 0.0 if abs(v) < below else v  # noqa: E731
+    if isinstance(curve, float):
+        return snap(curve)
+    if curve["type"] == "sampled":
+        curve["values"] = [snap(v) for v in curve["values"]]
+    else:
+        for k in curve["keys"]:
+            k["value"] = snap(k["value"])
+    return curve
+
+
 @st.composite
 def scenes(draw, max_objects=2):
     fps = draw(st.sampled_from([30, 24, 25, 60, 29.97]))
@@ -149,7 +161,9 @@ def scenes(draw, max_objects=2):
             if draw(st.booleans()):
                 pc["bank_amount"] = draw(curves(start, end, -2, 2))
             if draw(st.booleans()):
-                pc["smoothness"] = draw(curves(start, end, 0, 5))
+                # a smoothness of 1e-7 makes the bank a ratio of rounding errors (chords of
+                # 1e-9 of the path): legitimately different in any two implementations
+                pc["smoothness"] = _snap_small(draw(curves(start, end, 0, 5)))
         if draw(st.booleans()):
             pc["relative_offset"] = [draw(small) for _ in range(3)]
         if draw(st.booleans()):
