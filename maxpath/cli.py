@@ -187,6 +187,11 @@ def bake_options(f):
         click.option("--max-frames", type=click.IntRange(1), default=10_000_000, show_default=True,
                      help="Refuse bakes with more samples per object."),
         click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors."),
+        click.option("--reduce", is_flag=True, help="Drop samples that interpolation reproduces."),
+        click.option("--reduce-pos", type=click.FloatRange(min=0), default=0.004, show_default=True,
+                     help="--reduce position tolerance, scene units (0.004 in = 0.1 mm)."),
+        click.option("--reduce-rot-deg", type=click.FloatRange(min=0), default=0.1, show_default=True,
+                     help="--reduce rotation tolerance, degrees."),
     ]
     for o in reversed(opts):
         f = o(f)
@@ -194,11 +199,12 @@ def bake_options(f):
 
 
 def make_bake_options(frames, substeps, objects, up_axis, xform, no_paths, markers, embed,
-                      max_frames, **_):
+                      max_frames, reduce=False, reduce_pos=0.004, reduce_rot_deg=0.1, **_):
     from .pipeline import BakeOptions
     return BakeOptions(frames=parse_frames(frames), substeps=substeps,
                        objects=list(objects) or None, up_axis=up_axis, xform=xform,
-                       paths=not no_paths, markers=markers, embed=embed, max_frames=max_frames)
+                       paths=not no_paths, markers=markers, embed=embed, max_frames=max_frames,
+                       reduce=reduce, reduce_pos=reduce_pos, reduce_rot_deg=reduce_rot_deg)
 
 
 @main.command()
@@ -225,6 +231,160 @@ def bake(scene, output, fmt, quiet, verbose, lenient, **kw):
         warn(w)
     info(f"wrote {report.output} ({report.format}): {report.objects} objects x "
          f"{report.samples} samples in {time.perf_counter() - t0:.2f} s")
+
+
+# --- diff and verify -------------------------------------------------------------------------------
+
+def print_diff(result, as_json: bool):
+    import json
+    if as_json:
+        click.echo(json.dumps(result.to_dict(), indent=1))
+    else:
+        click.echo(result.table(), nl=False)
+    click.get_current_context().exit(0 if result.ok else 1)
+
+
+@main.command()
+@click.argument("a", type=click.Path(dir_okay=False))
+@click.argument("b", type=click.Path(dir_okay=False))
+@click.option("--pos-tol", type=click.FloatRange(min=0), default=1e-3, show_default=True,
+              help="Position tolerance, in A's units (a scene's units when either side is one).")
+@click.option("--rot-tol-deg", type=click.FloatRange(min=0), default=1e-3, show_default=True,
+              help="Rotation tolerance, degrees.")
+@click.option("--frames", metavar="A:B[:STEP]", help="Compare at these frames (files are "
+              "interpolated as their players do); default: the frames both sides have.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.option("--lenient", is_flag=True, help="Unknown scene fields are warnings.")
+@verbosity_options
+def diff(a, b, pos_tol, rot_tol_deg, frames, as_json, lenient, quiet, verbose):
+    """Compare two baked motions: scenes, USD or glTF files, in any combination.
+
+    Objects are matched by source name, q and -q are the same rotation, glTF is read back into
+    3ds Max's axes. Exit 0 within tolerance, 1 on differences, 2 on errors.
+    """
+    _apply_verbosity(quiet, verbose)
+    from .comparison import compare
+    from .evaluation import frame_range
+    from .tracks import load_tracks
+    rng = parse_frames(frames)
+    fr = None if rng is None else frame_range(*rng)
+    ta = load_tracks(_existing(a), fr, lenient)
+    tb = load_tracks(_existing(b), fr, lenient)
+    scene_units = [t.meters_per_unit for t, p in ((ta, a), (tb, b))
+                   if p.lower().endswith((".json", ".xml"))]
+    print_diff(compare(ta, tb, pos_tol, rot_tol_deg, units=scene_units[0] if scene_units else None),
+               as_json)
+
+
+def _existing(path):
+    import os
+    from .errors import UsageError
+    if not os.path.exists(path):
+        raise UsageError(f"{path}: no such file")
+    return path
+
+
+@main.command()
+@click.argument("scene", type=click.Path(dir_okay=False))
+@click.option("--pos-tol", type=click.FloatRange(min=0), default=None,
+              help="Position tolerance in scene units (default: 2e-6 x the largest coordinate, "
+                   "at least 1e-4: 3ds Max's float32 precision).")
+@click.option("--rot-tol-deg", type=click.FloatRange(min=0), default=0.01, show_default=True,
+              help="Rotation tolerance, degrees.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors.")
+@verbosity_options
+def verify(scene, pos_tol, rot_tol_deg, as_json, lenient, quiet, verbose):
+    """Compare the evaluation with the transforms 3ds Max recorded in SCENE's reference blocks."""
+    _apply_verbosity(quiet, verbose)
+    from .verification import verify as run_verify
+    sc = load(scene, lenient)
+    print_diff(run_verify(sc, pos_tol, rot_tol_deg), as_json)
+
+
+@main.command()
+@click.argument("scenes", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors.")
+@verbosity_options
+def validate(scenes, lenient, quiet, verbose):
+    """Check scene files without baking; report every problem in each. Exit 0 or 2."""
+    _apply_verbosity(quiet, verbose)
+    from .readers import validate_file
+    bad = 0
+    for path in scenes:
+        problems = validate_file(path, strict=not lenient)
+        if problems:
+            bad += 1
+            for p in problems:
+                click.echo(f"maxpath: error: {p}", err=True)
+        else:
+            info(f"{path}: valid")
+    if bad:
+        info(f"{bad} of {len(scenes)} files have problems")
+        click.get_current_context().exit(2)
+
+
+# --- batch ----------------------------------------------------------------------------------------
+
+@main.command()
+@click.argument("sources", nargs=-1, required=True, type=click.Path())
+@click.option("-o", "--output-dir", "out_dir", required=True, type=click.Path(file_okay=False),
+              help="Folder for the outputs (relative folders are mirrored).")
+@click.option("--format", "fmt", required=True, type=click.Choice(["usdc", "usda", "usdz", "gltf", "glb"]))
+@click.option("--jobs", type=click.IntRange(1), default=None, help="Worker processes (default: cores).")
+@click.option("--force", is_flag=True, help="Convert even when the output is newer than the input.")
+@click.option("--keep-going/--fail-fast", default=True, show_default=True,
+              help="Go on after a failed scene, or stop at the first.")
+@click.option("--glob", "globs", multiple=True, metavar="PATTERN",
+              help="Scene file pattern (repeatable; default: *.json and *.xml).")
+@click.option("--report", type=click.Path(dir_okay=False), help="Write a JSON report here.")
+@bake_options
+@verbosity_options
+def batch(sources, out_dir, fmt, jobs, force, keep_going, globs, report, quiet, verbose, lenient, **kw):
+    """Convert every scene under SOURCES (files or folders, recursively) into OUT_DIR."""
+    _apply_verbosity(quiet, verbose)
+    import os
+    from . import batch as b
+    options = make_bake_options(**kw)
+    found = b.find_jobs(sources, out_dir, fmt, globs or b.DEFAULT_GLOBS)
+    if not found:
+        raise _usage(f"no scenes found under {', '.join(sources)}")
+    os.makedirs(out_dir, exist_ok=True)
+    tty = sys.stderr.isatty() and _settings().verbosity >= 0
+
+    def progress(r, done, total):
+        if tty:
+            bar = "#" * int(30 * done / total)
+            click.echo(f"\r[{bar:30}] {done}/{total} {os.path.basename(r.source)[:40]:40}", err=True, nl=False)
+            if done == total:
+                click.echo("", err=True)
+        elif r.status == "failed":
+            click.echo(f"failed: {r.message}", err=True)
+        else:
+            info(f"{r.status}: {r.source} -> {r.output}", 0 if r.status == "converted" else 1)
+
+    try:
+        results = b.run_batch(found, options, fmt, jobs or 0, force, not keep_going,
+                              not lenient, progress)
+    except KeyboardInterrupt:
+        click.echo("\nmaxpath: interrupted: finished outputs are complete, the others were not written",
+                   err=True)
+        raise click.exceptions.Exit(130)
+    if report:
+        b.write_report(report, results)
+    c, s, f = b.summary(results)
+    if _settings().verbosity >= 0:
+        if tty:
+            for r in results:
+                if r.status == "failed":
+                    click.echo(f"failed: {r.message}", err=True)
+        click.echo(f"{c} converted, {s} skipped, {f} failed", err=True)
+    click.get_current_context().exit(1 if f else 0)
+
+
+def _usage(msg):
+    from .errors import UsageError
+    return UsageError(msg)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -30,6 +30,9 @@ class BakeOptions:
     markers: bool = False         # glTF: an axis tripod mesh on each object
     embed: bool = True            # .gltf: buffers embedded as data URIs (else a side .bin)
     max_frames: int = 10_000_000  # refuse larger bakes (frames x substeps)
+    reduce: bool = False          # drop samples that interpolation reproduces within tolerance
+    reduce_pos: float = 0.004     # scene units (0.1 mm at the default 1 unit = 1 inch)
+    reduce_rot_deg: float = 0.1
 
 
 @dataclass
@@ -40,6 +43,8 @@ class BakedObject:
     rotations: np.ndarray    # (F, 3, 3) row-vector rotation matrices
     quaternions: np.ndarray  # (F, 4) [x, y, z, w], one hemisphere (dot >= 0 between samples)
     scale: np.ndarray        # (3,)
+    pos_keys: Optional[np.ndarray] = None  # sample indices kept by --reduce (None: all)
+    rot_keys: Optional[np.ndarray] = None
 
     @property
     def has_scale(self) -> bool:
@@ -145,6 +150,15 @@ def prepare_paths(scene: Scene, names: Sequence[str], frames: np.ndarray, up_axi
     return out
 
 
+def reduce_objects(objects: List[BakedObject], frames: np.ndarray, pos_tol: float,
+                   rot_tol_deg: float) -> None:
+    """Key reduction step: choose the samples each channel keeps (first and last always)."""
+    from .reduce import reduce_keys
+    for o in objects:
+        o.pos_keys = reduce_keys(frames, o.positions, pos_tol, "lerp")
+        o.rot_keys = reduce_keys(frames, o.quaternions, rot_tol_deg, "slerp")
+
+
 def sample_path(path: BakedPath, time_index: int = 0, per_segment: int = 24) -> np.ndarray:
     """Points along a baked path (for line strips): ``per_segment`` per Bezier segment."""
     ctrl = path.controls[time_index]
@@ -163,6 +177,8 @@ def prepare(scene: Scene, options: BakeOptions, fmt: str) -> BakeData:
     else:
         up, unit_scale, mpu = options.up_axis, 1.0, scene.units.meters_per_unit
     objects = prepare_objects(ev, up, unit_scale)
+    if options.reduce:
+        reduce_objects(objects, frames, options.reduce_pos * unit_scale, options.reduce_rot_deg)
     paths = prepare_paths(scene, list(ev.objects), frames, up, unit_scale) if options.paths else []
     return BakeData(scene, frames, scene.time.fps, mpu, up.upper(), objects, paths,
                     [str(w) for w in ev.warnings], scene.file)

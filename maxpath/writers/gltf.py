@@ -85,6 +85,16 @@ def build(data: BakeData, options, bin_uri=None):
     nodes = [{"name": "World", "children": []}]
     meshes, samplers, channels = [], [], []
     time_acc = b.add(times, "SCALAR", minmax=True)
+    reduced_times = {}
+
+    def times_for(keys):
+        """The input accessor of a channel: all samples, or the ones --reduce kept."""
+        if keys is None or len(keys) == len(times):
+            return time_acc
+        key = keys.tobytes()
+        if key not in reduced_times:
+            reduced_times[key] = b.add(times[keys], "SCALAR", minmax=True)
+        return reduced_times[key]
     marker = None
     if options.markers:
         ext = _extent_of(data)
@@ -102,13 +112,17 @@ def build(data: BakeData, options, bin_uri=None):
         nodes.append(node)
         idx = len(nodes) - 1
         nodes[0]["children"].append(idx)
-        tracks = [("translation", b.add(obj.positions.astype(np.float32), "VEC3")),
-                  ("rotation", b.add(q, "VEC4"))]
+        pk, rk = obj.pos_keys, obj.rot_keys
+        pos = obj.positions if pk is None else obj.positions[pk]
+        tracks = [("translation", times_for(pk), b.add(pos.astype(np.float32), "VEC3")),
+                  ("rotation", times_for(rk), b.add(q if rk is None else q[rk], "VEC4"))]
         if obj.has_scale:
-            tracks.append(("scale", b.add(np.repeat(obj.scale[None].astype(np.float32),
-                                                     len(times), axis=0), "VEC3")))
-        for prop, acc in tracks:
-            samplers.append({"input": time_acc, "output": acc, "interpolation": "LINEAR"})
+            sk = None if pk is None else np.array([0, len(times) - 1])
+            count = len(times) if sk is None else 2
+            tracks.append(("scale", times_for(sk), b.add(np.repeat(
+                obj.scale[None].astype(np.float32), count, axis=0), "VEC3")))
+        for prop, inp, acc in tracks:
+            samplers.append({"input": inp, "output": acc, "interpolation": "LINEAR"})
             channels.append({"sampler": len(samplers) - 1, "target": {"node": idx, "path": prop}})
     for path in data.paths:
         pts = sample_path(path).astype(np.float32)
@@ -185,3 +199,100 @@ def _write_file(path: str, data: bytes) -> None:
             fh.write(data)
     except OSError as e:
         raise OutputError(f"{path}: cannot write: {e.strerror}") from None
+
+
+# --- reading back -------------------------------------------------------------------------------
+
+def _load_document(path: str):
+    data = open(path, "rb").read()
+    if data[:4] == b"glTF":
+        (jlen,) = struct.unpack("<I", data[12:16])
+        doc = json.loads(data[20:20 + jlen])
+        rest = data[20 + jlen:]
+        blob = rest[8:8 + struct.unpack("<I", rest[:4])[0]] if len(rest) >= 8 else b""
+        return doc, [blob]
+    doc = json.loads(data)
+    buffers = []
+    for b in doc.get("buffers", []):
+        uri = b.get("uri", "")
+        if uri.startswith("data:"):
+            buffers.append(base64.b64decode(uri.split(",", 1)[1]))
+        else:
+            with open(os.path.join(os.path.dirname(path), uri), "rb") as fh:
+                buffers.append(fh.read())
+    return doc, buffers
+
+
+_COUNT = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}
+
+
+def _accessor(doc, buffers, i):
+    acc = doc["accessors"][i]
+    view = doc["bufferViews"][acc["bufferView"]]
+    n = _COUNT[acc["type"]]
+    arr = np.frombuffer(buffers[view["buffer"]], np.float32, acc["count"] * n,
+                        view.get("byteOffset", 0) + acc.get("byteOffset", 0))
+    return arr.reshape(acc["count"], n).astype(np.float64)
+
+
+def read_tracks(path: str, frames=None):
+    """Read a glTF's animated nodes back as tracks in 3ds Max's axes (Z up), in meters.
+
+    Frames come from ``extras.maxpath`` (fps, first_frame) when present, else 30 fps from 0.
+    Nodes are taken as children of an identity root, as maxpath writes them.
+    """
+    from ..convert import Z_TO_Y_UP, quaternions_to_rows
+    from ..errors import MaxpathError
+    from ..tracks import Track, TrackSet
+
+    try:
+        doc, buffers = _load_document(path)
+    except (OSError, ValueError, KeyError, struct.error) as e:
+        raise MaxpathError(f"{path}: cannot read as glTF: {e}") from None
+    anims = doc.get("animations", [])
+    anim = next((a for a in anims if a.get("name") == "maxpath"), anims[0] if anims else None)
+    tracks = {}
+    if anim is None:
+        return TrackSet(path, 1.0, tracks, None)
+    meta = anim.get("extras", {}).get("maxpath", {})
+    fps, first = float(meta.get("fps", 30.0)), float(meta.get("first_frame", 0.0))
+    per_node = {}
+    for ch in anim["channels"]:
+        s = anim["samplers"][ch["sampler"]]
+        t = _accessor(doc, buffers, s["input"])[:, 0]
+        v = _accessor(doc, buffers, s["output"])
+        per_node.setdefault(ch["target"]["node"], {})[ch["target"]["path"]] = (t, v)
+    c = Z_TO_Y_UP
+    for node_index, chans in per_node.items():
+        node = doc["nodes"][node_index]
+        if frames is None:
+            t = np.array(sorted({float(x) for t, _ in chans.values() for x in t}))
+        else:  # sample between keys as a player does (LINEAR: lerp, slerp)
+            t = ((np.asarray(frames, dtype=np.float64) - first) / fps).astype(np.float32).astype(np.float64)
+
+        def sample(key, default):
+            if key not in chans:
+                return np.broadcast_to(np.array(node.get(key, default), float), (len(t), len(default)))
+            kt, kv = chans[key]
+            if key == "rotation":
+                return _slerp_at(kt, kv, t)
+            return np.stack([np.interp(t, kt, kv[:, i]) for i in range(kv.shape[1])], axis=1)
+
+        # (clamped at the ends, as players do with LoopOnce / clampWhenFinished)
+
+        pos = sample("translation", [0, 0, 0]) @ c.T
+        rot = c @ quaternions_to_rows(np.array(sample("rotation", [0, 0, 0, 1]))) @ c.T
+        tracks[node.get("name", f"node{node_index}")] = Track(t * fps + first, pos, rot)
+    # float32 seconds: a frame is known to a few float32 steps of the longest time
+    longest = max((float(np.abs(tr.frames - first).max()) for tr in tracks.values()), default=0.0)
+    return TrackSet(path, 1.0, tracks, fps, frame_tolerance=max(1e-6, 4 * longest * 2.0 ** -24))
+
+
+def _slerp_at(kt, kq, t):
+    """Quaternion keys (x, y, z, w) slerped at times t (glTF LINEAR rotation interpolation)."""
+    from ..reduce import slerp
+    idx = np.clip(np.searchsorted(kt, t, side="right") - 1, 0, max(len(kt) - 2, 0))
+    if len(kt) == 1:
+        return np.broadcast_to(kq[0], (len(t), 4))
+    f = np.clip((t - kt[idx]) / np.where(kt[idx + 1] > kt[idx], kt[idx + 1] - kt[idx], 1.0), 0, 1)
+    return slerp(kq[idx], kq[idx + 1], f)

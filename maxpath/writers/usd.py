@@ -42,6 +42,14 @@ def _author_samples(layer, path, times, values):
         pass
 
 
+def _pick(times, keys):
+    return times if keys is None else [times[i] for i in keys]
+
+
+def _rows(values, keys):
+    return values if keys is None else np.ascontiguousarray(values[keys])
+
+
 def _attr(prim, name, vtype, uniform=False):
     return Sdf.AttributeSpec(prim, name, vtype,
                              Sdf.VariabilityUniform if uniform else Sdf.VariabilityVarying)
@@ -77,15 +85,21 @@ def build_layer(layer, data, options) -> None:
                 order = ["xformOp:transform"]
             else:
                 a = _attr(prim, "xformOp:translate", T.Double3)
-                _author_samples(layer, a.path, times, Vt.Vec3dArray.FromNumpy(obj.positions))
+                keys = obj.pos_keys
+                _author_samples(layer, a.path, _pick(times, keys),
+                                Vt.Vec3dArray.FromNumpy(_rows(obj.positions, keys)))
                 # GfQuatd's memory layout is (x, y, z, w): FromNumpy takes maxpath's order as is
                 a = _attr(prim, "xformOp:orient", T.Quatd)
-                _author_samples(layer, a.path, times, Vt.QuatdArray.FromNumpy(obj.quaternions))
+                keys = obj.rot_keys
+                _author_samples(layer, a.path, _pick(times, keys),
+                                Vt.QuatdArray.FromNumpy(_rows(obj.quaternions, keys)))
                 order = ["xformOp:translate", "xformOp:orient"]
                 if obj.has_scale:
                     a = _attr(prim, "xformOp:scale", T.Double3)
                     s = Gf.Vec3d(*map(float, obj.scale))
-                    _author_samples(layer, a.path, times, repeat(s, len(times)))
+                    # constant: with --reduce only the first and last samples remain
+                    st = [times[0], times[-1]] if obj.pos_keys is not None else times
+                    _author_samples(layer, a.path, st, repeat(s, len(st)))
                     order.append("xformOp:scale")
             a = _attr(prim, "xformOpOrder", T.TokenArray, uniform=True)
             a.default = Vt.TokenArray(order)
@@ -153,3 +167,39 @@ def _save(data, path, options):
     build_layer(layer, data, options)
     if not layer.Save():
         raise OutputError(f"{path}: could not save the USD layer")
+
+
+def read_tracks(path: str, frames=None):
+    """Read a baked (or any) USD file back as tracks: every Xform that has time-sampled xform
+    ops, at its time samples (or at ``frames``, as USD interpolates), in Z up and stage units."""
+    from pxr import Usd, UsdGeom
+
+    from ..convert import Z_TO_Y_UP
+    from ..errors import MaxpathError
+    from ..tracks import Track, TrackSet, split_scale
+
+    stage = Usd.Stage.Open(path) if os.path.exists(path) else None
+    if stage is None:
+        raise MaxpathError(f"{path}: cannot open as USD")
+    up = UsdGeom.GetStageUpAxis(stage)
+    tracks = {}
+    for prim in stage.Traverse():
+        if not prim.IsA(UsdGeom.Xformable) or prim.IsA(UsdGeom.Gprim):
+            continue
+        ops = UsdGeom.Xformable(prim).GetOrderedXformOps()
+        times = sorted({t for op in ops for t in op.GetAttr().GetTimeSamples()})
+        if not times:
+            continue
+        if frames is not None:
+            times = [float(f) for f in frames]
+        name = prim.GetCustomDataByKey("maxpath:sourceName") or prim.GetName()
+        mats = np.array([np.array(UsdGeom.XformCache(Usd.TimeCode(t)).GetLocalToWorldTransform(prim))
+                         for t in times])
+        rot, _ = split_scale(mats[:, :3, :3])
+        pos = mats[:, 3, :3]
+        if up == "Y":  # back to 3ds Max's Z up: p C^T, C R C^T
+            pos = pos @ Z_TO_Y_UP.T
+            rot = Z_TO_Y_UP @ rot @ Z_TO_Y_UP.T
+        tracks[name] = Track(np.array(times, dtype=float), pos, rot)
+    return TrackSet(path, UsdGeom.GetStageMetersPerUnit(stage), tracks,
+                    stage.GetTimeCodesPerSecond())

@@ -1,0 +1,145 @@
+"""``maxpath batch``: convert folders of scenes in a process pool, mirroring their folders.
+
+One bad scene never stops the others: each job reports success, skip or a one-line failure.
+Outputs are written atomically, so an interrupted batch leaves only complete files.
+"""
+from __future__ import annotations
+
+import fnmatch
+import json
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from typing import Callable, List, Optional, Sequence, Tuple
+
+from .errors import MaxpathError, UsageError
+
+DEFAULT_GLOBS = ("*.json", "*.xml")
+
+
+@dataclass
+class Job:
+    source: str
+    output: str
+
+
+@dataclass
+class JobResult:
+    source: str
+    output: str
+    status: str          # "converted" | "skipped" | "failed"
+    message: str = ""
+    seconds: float = 0.0
+    warnings: List[str] = field(default_factory=list)
+
+
+def find_jobs(sources: Sequence[str], out_dir: str, fmt: str,
+              globs: Sequence[str] = DEFAULT_GLOBS) -> List[Job]:
+    """Scenes under each SRC (recursively) -> outputs mirroring their relative folders."""
+    jobs = []
+    out_abs = os.path.abspath(out_dir)
+    for src in sources:
+        if os.path.isfile(src):
+            stem = os.path.splitext(os.path.basename(src))[0]
+            jobs.append(Job(src, os.path.join(out_dir, f"{stem}.{fmt}")))
+            continue
+        if not os.path.isdir(src):
+            raise UsageError(f"{src}: no such file or folder")
+        for root, dirs, files in os.walk(src):
+            dirs[:] = sorted(d for d in dirs if os.path.abspath(os.path.join(root, d)) != out_abs
+                             and not d.startswith("."))
+            for name in sorted(files):
+                if not any(fnmatch.fnmatch(name, g) for g in globs):
+                    continue
+                path = os.path.join(root, name)
+                rel = os.path.relpath(path, src)
+                stem = os.path.splitext(rel)[0]
+                jobs.append(Job(path, os.path.join(out_dir, f"{stem}.{fmt}")))
+    outputs = {}
+    for j in jobs:
+        if j.output in outputs:
+            raise UsageError(f"{j.source} and {outputs[j.output]} would both write {j.output}")
+        outputs[j.output] = j.source
+    return jobs
+
+
+def up_to_date(job: Job) -> bool:
+    return (os.path.exists(job.output)
+            and os.path.getmtime(job.output) >= os.path.getmtime(job.source))
+
+
+def run_job(job: Job, options, fmt: str, strict: bool) -> JobResult:
+    """Convert one scene (runs in a worker process)."""
+    from .pipeline import bake
+    from .readers import load_scene
+    t0 = time.perf_counter()
+    try:
+        os.makedirs(os.path.dirname(job.output) or ".", exist_ok=True)
+        warnings: List[str] = []
+        scene = load_scene(job.source, strict=strict, warnings=warnings)
+        report = bake(scene, job.output, options, fmt)
+        return JobResult(job.source, job.output, "converted", seconds=time.perf_counter() - t0,
+                         warnings=warnings + report.warnings)
+    except MaxpathError as e:
+        return JobResult(job.source, job.output, "failed", str(e), time.perf_counter() - t0)
+    except OSError as e:
+        return JobResult(job.source, job.output, "failed", f"{job.source}: {e.strerror or e}",
+                         time.perf_counter() - t0)
+    except Exception as e:  # a bug: reported for this file, the others go on
+        return JobResult(job.source, job.output, "failed",
+                         f"{job.source}: internal error: {type(e).__name__}: {e}",
+                         time.perf_counter() - t0)
+
+
+def run_batch(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool = False,
+              fail_fast: bool = False, strict: bool = True,
+              on_result: Optional[Callable[[JobResult, int, int], None]] = None) -> List[JobResult]:
+    results: List[JobResult] = []
+    todo: List[Job] = []
+    for j in jobs:
+        if not force and up_to_date(j):
+            results.append(JobResult(j.source, j.output, "skipped", "output is newer than the input"))
+            if on_result:
+                on_result(results[-1], len(results), len(jobs))
+        else:
+            todo.append(j)
+    workers = jobs_n or os.cpu_count() or 1
+    if workers == 1 or len(todo) <= 1:
+        for j in todo:
+            results.append(run_job(j, options, fmt, strict))
+            if on_result:
+                on_result(results[-1], len(results), len(jobs))
+            if fail_fast and results[-1].status == "failed":
+                break
+        return results
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(run_job, j, options, fmt, strict): j for j in todo}
+        try:
+            for fut in as_completed(futures):
+                results.append(fut.result())
+                if on_result:
+                    on_result(results[-1], len(results), len(jobs))
+                if fail_fast and results[-1].status == "failed":
+                    for f in futures:
+                        f.cancel()
+                    break
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+    return results
+
+
+def summary(results: List[JobResult]) -> Tuple[int, int, int]:
+    c = sum(r.status == "converted" for r in results)
+    s = sum(r.status == "skipped" for r in results)
+    f = sum(r.status == "failed" for r in results)
+    return c, s, f
+
+
+def write_report(path: str, results: List[JobResult]) -> None:
+    from .atomic import write_bytes_atomic
+    c, s, f = summary(results)
+    doc = {"converted": c, "skipped": s, "failed": f, "jobs": [asdict(r) for r in results]}
+    write_bytes_atomic(path, (json.dumps(doc, indent=1) + "\n").encode())

@@ -1,0 +1,124 @@
+"""Compare two sets of baked motion (scenes, USD, glTF) per object and frame: ``maxpath diff``
+and ``maxpath verify``. The comparison is a library function returning a result object, so that
+users' own tests can assert on baked outputs."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+
+from .convert import rotation_angle_deg
+from .tracks import TrackSet
+
+FRAME_MATCH = 1e-6  # frames closer than this are the same frame
+
+
+@dataclass
+class ObjectDiff:
+    name: str
+    frames_compared: int
+    max_position_error: float
+    max_rotation_error_deg: float
+    first_frame_past_tolerance: Optional[float]
+    frames_only_in_a: List[float] = field(default_factory=list)
+    frames_only_in_b: List[float] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return (self.first_frame_past_tolerance is None and not self.frames_only_in_a
+                and not self.frames_only_in_b)
+
+
+@dataclass
+class DiffResult:
+    a: str
+    b: str
+    pos_tol: float
+    rot_tol_deg: float
+    units: float  # meters per unit of the position figures
+    objects: List[ObjectDiff]
+    only_in_a: List[str]
+    only_in_b: List[str]
+
+    @property
+    def ok(self) -> bool:
+        return not self.only_in_a and not self.only_in_b and all(o.ok for o in self.objects)
+
+    def table(self) -> str:
+        lines = [f"A: {self.a}", f"B: {self.b}",
+                 f"tolerances: position {self.pos_tol:g} units ({self.units:g} m per unit), "
+                 f"rotation {self.rot_tol_deg:g} deg",
+                 f"{'object':24} {'frames':>7} {'max pos err':>13} {'max rot err':>12}  first frame past tolerance"]
+        for o in self.objects:
+            first = "-" if o.first_frame_past_tolerance is None else f"{o.first_frame_past_tolerance:g}"
+            lines.append(f"{o.name:24} {o.frames_compared:7d} {o.max_position_error:13.6g} "
+                         f"{o.max_rotation_error_deg:11.6g}°  {first}")
+            for side, fr in (("A", o.frames_only_in_a), ("B", o.frames_only_in_b)):
+                if fr:
+                    shown = ", ".join(f"{f:g}" for f in fr[:10]) + (" ..." if len(fr) > 10 else "")
+                    lines.append(f"    {len(fr)} frames only in {side}: {shown}")
+        for side, names in (("A", self.only_in_a), ("B", self.only_in_b)):
+            for n in names:
+                lines.append(f"{n:24} only in {side}")
+        lines.append("same within tolerance" if self.ok else "DIFFERENT")
+        return "\n".join(lines) + "\n"
+
+    def to_dict(self) -> dict:
+        return {"a": self.a, "b": self.b, "ok": self.ok, "pos_tol": self.pos_tol,
+                "rot_tol_deg": self.rot_tol_deg, "meters_per_unit": self.units,
+                "only_in_a": self.only_in_a, "only_in_b": self.only_in_b,
+                "objects": [{"name": o.name, "frames_compared": o.frames_compared,
+                             "max_position_error": o.max_position_error,
+                             "max_rotation_error_deg": o.max_rotation_error_deg,
+                             "first_frame_past_tolerance": o.first_frame_past_tolerance,
+                             "frames_only_in_a": o.frames_only_in_a,
+                             "frames_only_in_b": o.frames_only_in_b, "ok": o.ok}
+                            for o in self.objects]}
+
+
+def _match(fa: np.ndarray, fb: np.ndarray, tol: float = FRAME_MATCH):
+    """Indices (ia, ib) of frames present on both sides, and the frames of each side alone."""
+    j = np.clip(np.searchsorted(fb, fa), 0, max(len(fb) - 1, 0))
+    best = j.copy()
+    if len(fb):
+        prev = np.clip(j - 1, 0, len(fb) - 1)
+        best = np.where(np.abs(fb[prev] - fa) < np.abs(fb[j] - fa), prev, j)
+        hit = np.abs(fb[best] - fa) <= tol
+    else:
+        hit = np.zeros(len(fa), dtype=bool)
+    ia, ib = np.flatnonzero(hit), best[hit]
+    only_b = np.setdiff1d(np.arange(len(fb)), ib)
+    return ia, ib, fa[~hit].tolist(), fb[only_b].tolist()
+
+
+def compare(a: TrackSet, b: TrackSet, pos_tol: float = 1e-4, rot_tol_deg: float = 1e-3,
+            frames: Optional[np.ndarray] = None, units: Optional[float] = None) -> DiffResult:
+    """Compare B against A at the frames both have; positions in A's units unless ``units``."""
+    units = units or a.meters_per_unit
+    tol = max(a.frame_tolerance, b.frame_tolerance, FRAME_MATCH)
+    a, b = a.in_units(units), b.in_units(units)
+    objects = []
+    for name in a.tracks:
+        if name not in b.tracks:
+            continue
+        ta, tb = a.tracks[name], b.tracks[name]
+        sel_a = np.arange(len(ta.frames))
+        sel_b = np.arange(len(tb.frames))
+        if frames is not None:
+            fr = np.asarray(frames, dtype=float)
+            sel_a = np.flatnonzero(np.min(np.abs(ta.frames[:, None] - fr[None]), axis=1) <= tol) \
+                if len(fr) else sel_a[:0]
+            sel_b = np.flatnonzero(np.min(np.abs(tb.frames[:, None] - fr[None]), axis=1) <= tol) \
+                if len(fr) else sel_b[:0]
+        ia, ib, only_a, only_b = _match(ta.frames[sel_a], tb.frames[sel_b], tol)
+        ia, ib = sel_a[ia], sel_b[ib]
+        pe = np.linalg.norm(ta.positions[ia] - tb.positions[ib], axis=1)
+        re = rotation_angle_deg(ta.rotations[ia], tb.rotations[ib]) if len(ia) else np.zeros(0)
+        bad = np.flatnonzero((pe > pos_tol) | (re > rot_tol_deg))
+        objects.append(ObjectDiff(name, len(ia), float(pe.max()) if len(pe) else 0.0,
+                                  float(re.max()) if len(re) else 0.0,
+                                  float(ta.frames[ia[bad[0]]]) if len(bad) else None, only_a, only_b))
+    return DiffResult(a.label, b.label, pos_tol, rot_tol_deg, units, objects,
+                      [n for n in a.tracks if n not in b.tracks],
+                      [n for n in b.tracks if n not in a.tracks])

@@ -1,0 +1,63 @@
+"""Key reduction: drop samples that linear (positions) or slerp (rotations) interpolation of
+their neighbours reproduces within a tolerance. Never drops the first or last sample.
+
+The algorithm is Douglas-Peucker on time: a span keeps its end samples; if the worst sample
+inside is farther than the tolerance from the interpolation of the ends, the span splits there.
+Every original sample is thus within tolerance of the reduced curve as a player interpolates it.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def slerp(q0: np.ndarray, q1: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Shortest-arc spherical interpolation of unit quaternions (..., 4) at fractions f (...,)."""
+    q0 = np.asarray(q0, dtype=np.float64)
+    q1 = np.asarray(q1, dtype=np.float64)
+    dot = np.einsum("...i,...i->...", q0, q1)
+    q1 = np.where((dot < 0)[..., None], -q1, q1)
+    dot = np.abs(dot)
+    theta = np.arccos(np.clip(dot, -1.0, 1.0))
+    s = np.sin(theta)
+    small = s < 1e-9
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w0 = np.where(small, 1.0 - f, np.sin((1.0 - f) * theta) / s)
+        w1 = np.where(small, f, np.sin(f * theta) / s)
+    q = w0[..., None] * q0 + w1[..., None] * q1
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def _lerp_error(t, v, i, j):
+    f = ((t[i + 1:j] - t[i]) / (t[j] - t[i]))[:, None]
+    approx = (1.0 - f) * v[i] + f * v[j]
+    return np.linalg.norm(v[i + 1:j] - approx, axis=1)
+
+
+def _slerp_error_deg(t, q, i, j):
+    f = (t[i + 1:j] - t[i]) / (t[j] - t[i])
+    approx = slerp(np.broadcast_to(q[i], (j - i - 1, 4)), np.broadcast_to(q[j], (j - i - 1, 4)), f)
+    d = np.clip(np.abs(np.einsum("ij,ij->i", approx, q[i + 1:j])), 0.0, 1.0)
+    return np.degrees(2.0 * np.arccos(d))
+
+
+def reduce_keys(times: np.ndarray, values: np.ndarray, tolerance: float, kind: str) -> np.ndarray:
+    """Indices of the samples to keep (sorted; always the first and the last)."""
+    n = len(times)
+    if n <= 2 or tolerance <= 0:
+        return np.arange(n)
+    err = _lerp_error if kind == "lerp" else _slerp_error_deg
+    keep = np.zeros(n, dtype=bool)
+    keep[0] = keep[-1] = True
+    stack = [(0, n - 1)]
+    while stack:
+        i, j = stack.pop()
+        if j - i < 2:
+            continue
+        e = err(times, values, i, j)
+        k = int(np.argmax(e))
+        if e[k] > tolerance:
+            m = i + 1 + k
+            keep[m] = True
+            stack.append((i, m))
+            stack.append((m, j))
+    return np.flatnonzero(keep)
