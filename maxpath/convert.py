@@ -75,7 +75,14 @@ def to_y_up(positions: np.ndarray, rotations: np.ndarray):
 
 
 def rotation_angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Angle in degrees between rotation matrices a and b, per frame (q and -q alike)."""
+    """Angle in degrees between rotation matrices a and b, per frame (q and -q alike).
+
+    From the relative quaternion conj(qa) qb as 2 atan2(|xyz|, |w|): accurate near zero, where
+    2 acos(|dot|) loses half the digits.
+    """
     qa, qb = rows_to_quaternions(a), rows_to_quaternions(b)
-    d = np.clip(np.abs(np.einsum("...i,...i->...", qa, qb)), 0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(d))
+    xa, wa = qa[..., :3], qa[..., 3:]
+    xb, wb = qb[..., :3], qb[..., 3:]
+    w = np.abs(np.einsum("...i,...i->...", qa, qb))
+    v = wa * xb - wb * xa - np.cross(xa, xb)
+    return np.degrees(2.0 * np.arctan2(np.linalg.norm(v, axis=-1), w))
