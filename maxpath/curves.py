@@ -175,10 +175,14 @@ def _bezier_inner(keys, times, values, tb: Timebase, warnings: List[str]):
     chord = (v1 - v0) / dt
 
     def length(k: BezierKey, side: str, seg_dt: float) -> float:
+        """Handle length as a fraction of the segment, clamped to [0, 1] (maxpath rule): a
+        handle reaching past the neighbouring key would make X(s) non-monotone, so that
+        X(s) = t had several solutions; within [0, 1] X is monotone (section 2)."""
         value = k.out_tangent_length if side == "out" else k.in_tangent_length
         if value is None:
             return THIRD
-        return value * tb.ticks_per_frame / seg_dt if k.free_handle else value
+        frac = value * tb.ticks_per_frame / seg_dt if k.free_handle else value
+        return min(max(frac, 0.0), 1.0)
 
     step = np.array([keys[i].out_tangent_type == "step" or keys[i + 1].in_tangent_type == "step"
                      for i in range(n - 1)])

@@ -148,7 +148,8 @@ def inner_value(scene, curve, t):
 def handle_length(value, free, tpf, dt):
     if value is None:
         return 1 / 3
-    return value * tpf / dt if free else value
+    frac = value * tpf / dt if free else value
+    return min(max(frac, 0.0), 1.0)  # maxpath rule: X(s) stays monotone
 
 
 def missing_or_given(keys, times, values, i, side, tpf):

@@ -97,6 +97,16 @@ def test_bezier_free_handles_are_in_frames():
     np.testing.assert_allclose(at(free, [5, 12, 20]), at(plain, [5, 12, 20]), atol=1e-12)
 
 
+def test_bezier_handles_past_the_neighbouring_key_are_clamped():
+    # a free out handle of 60 frames on a 30-frame segment is clamped to the whole segment
+    long = KeyedCurve("bezier", (BezierKey(0, 0, 0, 1, out_tangent_length=60, free_handle=True),
+                                 BezierKey(30, 10, 0, 0)))
+    whole = KeyedCurve("bezier", (BezierKey(0, 0, 0, 1, out_tangent_length=1.0),
+                                  BezierKey(30, 10, 0, 0)))
+    frames = np.linspace(0, 30, 13)
+    np.testing.assert_allclose(at(long, frames), at(whole, frames), atol=1e-12)
+
+
 def test_bezier_step_and_linear_sides():
     step = KeyedCurve("bezier", (BezierKey(0, 1, 0, 0, out_tangent_type="step"), BezierKey(10, 5, 0, 0)))
     np.testing.assert_allclose(at(step, [0, 5, 9.99, 10]), [1, 1, 1, 5])
