@@ -28,6 +28,8 @@ def check_target(target: str, inputs: List[str] = ()) -> None:
         if src and os.path.abspath(src) == target_abs:
             raise OutputError(f"{target}: refusing to overwrite the input scene")
     folder = os.path.dirname(target_abs)
+    if os.path.exists(folder) and not os.path.isdir(folder):
+        raise OutputError(f"{target}: {folder} is a file, not a folder")
     if not os.path.isdir(folder):
         raise OutputError(f"{target}: the output folder {folder} does not exist")
     if not os.access(folder, os.W_OK | os.X_OK):

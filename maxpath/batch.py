@@ -69,7 +69,7 @@ def up_to_date(job: Job) -> bool:
             and os.path.getmtime(job.output) >= os.path.getmtime(job.source))
 
 
-def run_job(job: Job, options, fmt: str, strict: bool) -> JobResult:
+def run_job(job: Job, options, fmt: str, strict: bool, limits=None) -> JobResult:
     """Convert one scene (runs in a worker process)."""
     from .pipeline import bake
     from .readers import load_scene
@@ -77,7 +77,8 @@ def run_job(job: Job, options, fmt: str, strict: bool) -> JobResult:
     try:
         os.makedirs(os.path.dirname(job.output) or ".", exist_ok=True)
         warnings: List[str] = []
-        scene = load_scene(job.source, strict=strict, warnings=warnings)
+        from .readers import Limits
+        scene = load_scene(job.source, strict=strict, warnings=warnings, limits=limits or Limits())
         report = bake(scene, job.output, options, fmt)
         return JobResult(job.source, job.output, "converted", seconds=time.perf_counter() - t0,
                          warnings=warnings + report.warnings)
@@ -94,7 +95,8 @@ def run_job(job: Job, options, fmt: str, strict: bool) -> JobResult:
 
 def run_batch(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool = False,
               fail_fast: bool = False, strict: bool = True,
-              on_result: Optional[Callable[[JobResult, int, int], None]] = None) -> List[JobResult]:
+              on_result: Optional[Callable[[JobResult, int, int], None]] = None,
+              limits=None) -> List[JobResult]:
     results: List[JobResult] = []
     todo: List[Job] = []
     for j in jobs:
@@ -107,14 +109,14 @@ def run_batch(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool =
     workers = jobs_n or os.cpu_count() or 1
     if workers == 1 or len(todo) <= 1:
         for j in todo:
-            results.append(run_job(j, options, fmt, strict))
+            results.append(run_job(j, options, fmt, strict, limits))
             if on_result:
                 on_result(results[-1], len(results), len(jobs))
             if fail_fast and results[-1].status == "failed":
                 break
         return results
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(run_job, j, options, fmt, strict): j for j in todo}
+        futures = {pool.submit(run_job, j, options, fmt, strict, limits): j for j in todo}
         try:
             for fut in as_completed(futures):
                 results.append(fut.result())

@@ -19,6 +19,11 @@ class Settings:
     def __init__(self, debug=False, verbosity=0):
         self.debug = debug
         self.verbosity = verbosity
+        self.limits = {}  # overrides of readers.Limits from --max-file-size/--max-knots/--max-keys
+
+    def reader_limits(self):
+        from .readers import Limits
+        return Limits(**self.limits)
 
 
 def _settings() -> Settings:
@@ -55,6 +60,25 @@ class MaxpathGroup(click.Group):
 def verbosity_options(f):
     f = click.option("-q", "--quiet", "quiet", is_flag=True, help="Print errors only.")(f)
     f = click.option("-v", "--verbose", "verbose", count=True, help="Print more detail.")(f)
+    return limit_options(f)
+
+
+def _limit(field):
+    def callback(ctx, param, value):
+        if value is not None:
+            _settings().limits[field] = value
+    return callback
+
+
+def limit_options(f):
+    """--max-file-size / --max-knots / --max-keys: raise the readers' safety limits."""
+    for name, field, helptext in (
+            ("--max-file-size", "max_file_bytes", "Refuse scene files larger than this many bytes "
+                                                  "[default: 536870912]."),
+            ("--max-knots", "max_knots", "Refuse splines with more knots [default: 1000000]."),
+            ("--max-keys", "max_keys", "Refuse curves with more keys or samples [default: 1000000].")):
+        f = click.option(name, type=click.IntRange(1), default=None, expose_value=False,
+                         is_eager=True, callback=_limit(field), help=helptext)(f)
     return f
 
 
@@ -115,7 +139,8 @@ def parse_frames(text: Optional[str]):
 def load(path: str, lenient: bool, limits=None):
     from .readers import Limits, load_scene
     warnings: List[str] = []
-    scene = load_scene(path, strict=not lenient, limits=limits or Limits(), warnings=warnings)
+    scene = load_scene(path, strict=not lenient, limits=limits or _settings().reader_limits(),
+                       warnings=warnings)
     for w in warnings:
         warn(w)
     return scene
@@ -148,19 +173,23 @@ def report_warnings(evaluation):
 @click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table",
               show_default=True, help="Output format.")
 @click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors.")
+@click.option("--max-frames", type=click.IntRange(1), default=10_000_000, show_default=True,
+              help="Refuse evaluations with more frames per object.")
 @verbosity_options
-def eval_cmd(scene, objects, frames, fmt, lenient, quiet, verbose):
+def eval_cmd(scene, objects, frames, fmt, lenient, max_frames, quiet, verbose):
     """Evaluate SCENE and print world transforms per object and frame.
 
     --format json prints 3ds Max Matrix3 rows [[X],[Y],[Z],[T]], the numbers
     `at time t $obj.transform` prints in 3ds Max.
     """
     _apply_verbosity(quiet, verbose)
-    from .evaluation import evaluate, frame_range
+    from .evaluation import evaluate
     from .report import format_evaluation
     sc = load(scene, lenient)
     rng = parse_frames(frames)
-    fr = None if rng is None else frame_range(*rng)
+    from .pipeline import BakeOptions, bake_frames
+    # the same frame limit as bake: a scene range of 10^12 frames is refused, not attempted
+    fr = bake_frames(sc, BakeOptions(frames=rng, max_frames=max_frames))
     ev = evaluate(sc, frames=fr, objects=select_objects(sc, objects))
     report_warnings(ev)
     click.echo(format_evaluation(ev, fmt), nl=False)
@@ -268,8 +297,9 @@ def diff(a, b, pos_tol, rot_tol_deg, frames, as_json, lenient, quiet, verbose):
     from .tracks import load_tracks
     rng = parse_frames(frames)
     fr = None if rng is None else frame_range(*rng)
-    ta = load_tracks(_existing(a), fr, lenient)
-    tb = load_tracks(_existing(b), fr, lenient)
+    limits = _settings().reader_limits()
+    ta = load_tracks(_existing(a), fr, lenient, limits)
+    tb = load_tracks(_existing(b), fr, lenient, limits)
     scene_units = [t.meters_per_unit for t, p in ((ta, a), (tb, b))
                    if p.lower().endswith((".json", ".xml"))]
     print_diff(compare(ta, tb, pos_tol, rot_tol_deg, units=scene_units[0] if scene_units else None),
@@ -312,7 +342,7 @@ def validate(scenes, lenient, quiet, verbose):
     from .readers import validate_file
     bad = 0
     for path in scenes:
-        problems = validate_file(path, strict=not lenient)
+        problems = validate_file(path, strict=not lenient, limits=_settings().reader_limits())
         if problems:
             bad += 1
             for p in problems:
@@ -365,7 +395,7 @@ def batch(sources, out_dir, fmt, jobs, force, keep_going, globs, report, quiet, 
 
     try:
         results = b.run_batch(found, options, fmt, jobs or 0, force, not keep_going,
-                              not lenient, progress)
+                              not lenient, progress, _settings().reader_limits())
     except KeyboardInterrupt:
         click.echo("\nmaxpath: interrupted: finished outputs are complete, the others were not written",
                    err=True)

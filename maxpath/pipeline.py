@@ -227,7 +227,11 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
     check_target(output, [scene.file] if scene.file else [])
     family, writer = WRITERS[fmt]
     data = prepare(scene, options, family)
-    writer(data, output, fmt, options)
+    try:
+        writer(data, output, fmt, options)
+    except OSError as e:
+        from .errors import OutputError
+        raise OutputError(f"{output}: cannot write: {e.strerror or e}") from None
     return BakeReport(output, fmt, len(data.objects), len(data.frames), data.warnings)
 
 

@@ -43,7 +43,7 @@ def from_evaluation(ev, label: str) -> TrackSet:
     return TrackSet(label, ev.scene.units.meters_per_unit, tracks, ev.fps)
 
 
-def load_tracks(path: str, frames=None, lenient: bool = False) -> TrackSet:
+def load_tracks(path: str, frames=None, lenient: bool = False, limits=None) -> TrackSet:
     """A scene (.json/.xml, evaluated), a USD file or a glTF file as tracks.
 
     With ``frames``, every source is sampled at those frames (files interpolate between their
@@ -58,6 +58,6 @@ def load_tracks(path: str, frames=None, lenient: bool = False) -> TrackSet:
         from .writers.gltf import read_tracks
         return read_tracks(path, frames)
     from .evaluation import evaluate
-    from .readers import load_scene
-    scene = load_scene(path, strict=not lenient)
+    from .readers import Limits, load_scene
+    scene = load_scene(path, strict=not lenient, limits=limits or Limits())
     return from_evaluation(evaluate(scene, frames=frames), path)

@@ -178,27 +178,27 @@ def write(data: BakeData, target: str, fmt: str, options) -> None:
     if fmt == "glb":
         doc, blob = build(data, options)
         with atomic_outputs(target) as (tmp,):
-            _write_file(tmp, glb_bytes(doc, blob))
+            _write_file(tmp, glb_bytes(doc, blob), target)
         return
     if options.embed:
         doc, blob = build(data, options)
         doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
         with atomic_outputs(target) as (tmp,):
-            _write_file(tmp, json.dumps(doc, indent=1).encode())
+            _write_file(tmp, json.dumps(doc, indent=1).encode(), target)
         return
     bin_target = os.path.splitext(target)[0] + ".bin"
     doc, blob = build(data, options, bin_uri=os.path.basename(bin_target))
     with atomic_outputs(bin_target, target) as (tmp_bin, tmp):
-        _write_file(tmp_bin, blob)
-        _write_file(tmp, json.dumps(doc, indent=1).encode())
+        _write_file(tmp_bin, blob, bin_target)
+        _write_file(tmp, json.dumps(doc, indent=1).encode(), target)
 
 
-def _write_file(path: str, data: bytes) -> None:
+def _write_file(path: str, data: bytes, target: str) -> None:
     try:
         with open(path, "wb") as fh:
             fh.write(data)
     except OSError as e:
-        raise OutputError(f"{path}: cannot write: {e.strerror}") from None
+        raise OutputError(f"{target}: cannot write: {e.strerror}") from None
 
 
 # --- reading back -------------------------------------------------------------------------------

@@ -151,22 +151,38 @@ def write(data, target: str, fmt: str, options) -> None:
             workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
             try:
                 inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
-                _save(data, inner, options)
-                if not UsdUtils.CreateNewUsdzPackage(inner, tmp):
+                _save(data, inner, options, target)
+                try:
+                    ok = UsdUtils.CreateNewUsdzPackage(inner, tmp)
+                except Tf.ErrorException as e:
+                    raise OutputError(f"{target}: USD could not write the package: "
+                                      f"{_tf_detail(e, tmp, target)}") from None
+                if not ok:
                     raise OutputError(f"{target}: could not package the .usdz")
             finally:
                 shutil.rmtree(workdir, ignore_errors=True)
         else:
-            _save(data, tmp, options)
+            _save(data, tmp, options, target)
 
 
-def _save(data, path, options):
-    layer = Sdf.Layer.CreateNew(path)
-    if layer is None:
-        raise OutputError(f"{path}: cannot create the USD layer")
-    build_layer(layer, data, options)
-    if not layer.Save():
-        raise OutputError(f"{path}: could not save the USD layer")
+def _save(data, path, options, target):
+    """Author and save one layer at ``path`` (a temporary name); errors name ``target``."""
+    try:
+        layer = Sdf.Layer.CreateNew(path)
+        if layer is None:
+            raise OutputError(f"{target}: USD cannot create the file")
+        build_layer(layer, data, options)
+        if not layer.Save():
+            raise OutputError(f"{target}: USD could not save the file")
+    except Tf.ErrorException as e:
+        raise OutputError(f"{target}: USD could not write the file: "
+                          f"{_tf_detail(e, path, target)}") from None
+
+
+def _tf_detail(error, tmp: str, target: str) -> str:
+    """The first message of a Tf error, without its C++ location, naming the target."""
+    first = str(error).strip().splitlines()[0].split(" : ", 1)[-1].strip().strip("'")
+    return first.replace(tmp, os.path.basename(target))
 
 
 def read_tracks(path: str, frames=None):
