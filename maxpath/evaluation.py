@@ -56,11 +56,16 @@ class Evaluation:
     warnings: List[EvalWarning] = field(default_factory=list)
 
 
-def scene_frames(scene: Scene) -> np.ndarray:
-    """The default baked frames: time.start .. time.end inclusive, step 1 frame (section 1)."""
+def scene_range(scene: Scene):
+    """time.start and time.end in frames."""
     tb = Timebase(scene.time.fps, scene.time.unit)
     start, end = (float(x) for x in tb.unit_to_frames([scene.time.start, scene.time.end]))
-    return frame_range(start, end, 1.0)
+    return start, end
+
+
+def scene_frames(scene: Scene) -> np.ndarray:
+    """The default baked frames: time.start .. time.end inclusive, step 1 frame (section 1)."""
+    return frame_range(*scene_range(scene), 1.0)
 
 
 def frame_range(start: float, end: float, step: float = 1.0) -> np.ndarray:

@@ -10,7 +10,7 @@ import numpy as np
 
 from .convert import Z_TO_Y_UP, fix_hemispheres, rows_to_quaternions
 from .errors import UsageError
-from .evaluation import Evaluation, evaluate, frame_range, scene_frames
+from .evaluation import Evaluation, evaluate, frame_range, scene_range
 from .model import Scene
 from .spline import STEPS, ShapeTransform, apply_matrix, bezier, segment_controls
 from .timebase import Timebase
@@ -86,8 +86,8 @@ def bake_frames(scene: Scene, options: BakeOptions) -> np.ndarray:
     if options.substeps < 1:
         raise UsageError(f"--substeps must be at least 1, got {options.substeps}")
     if options.frames is None:
-        base = scene_frames(scene)
-        start, end, step = (base[0], base[-1], 1.0) if len(base) else (0.0, -1.0, 1.0)
+        start, end = scene_range(scene)  # no allocation before the limit is checked
+        step = 1.0
     else:
         start, end, step = options.frames
     count = int(np.floor((end - start) / (step / options.substeps) + 1e-9)) + 1
