@@ -36,7 +36,8 @@ CONDITIONS = {
     "vertical": "the path tangent is vertical: the frame uses world Y instead of world Z",
     "no_normal": "allow upside down: the path's normal is undefined (a straight path) or "
                  "parallel to the tangent: the default frame is used",
-    "zero_bank_chord": "bank: a sample chord has zero length and contributes nothing",
+    "zero_bank_chord": "bank: a sample chord has zero length and contributes nothing "
+                       "(the path stops, or the bank window reaches past an open end)",
 }
 
 
@@ -292,11 +293,15 @@ class ObjectEvaluator:
             uu = np.fmod(uu, 1.0)      # C fmod: keeps the sign
             p2 = path.world(uu, m)
             n2 = norm(p2)
-            v0 = normalize(p2 - p1)
+            d0 = p2 - p1
             d1 = p1 - p0
             chord = norm(d1)
+            v0 = normalize(d0)
             v1 = normalize(d1)
-            zc = chord <= EPS_CHORD * np.maximum(n1, n0)
+            # a zero chord contributes 0 (section 6.6); the newer chord p2 - p1 counts too: a
+            # ~0 vector normalized would be rounding noise pointing anywhere
+            zc = ((chord <= EPS_CHORD * np.maximum(n1, n0))
+                  | (norm(d0) <= EPS_CHORD * np.maximum(n2, n1)))
             with np.errstate(divide="ignore", invalid="ignore"):
                 term = (v0[:, 0] * v1[:, 1] - v0[:, 1] * v1[:, 0]) * amount / chord
             cv += np.where(active & ~zc, term, 0.0)

@@ -467,7 +467,8 @@ def bank_angle(scene, pc, shape, u, t):
         v0 = unit(sub(p2, p1))
         v1 = unit(sub(p1, p0))
         d = length(sub(p1, p0))
-        if d > 1e-12 * max(length(p1), length(p0)):
+        d_new = length(sub(p2, p1))
+        if d > 1e-12 * max(length(p1), length(p0)) and d_new > 1e-12 * max(length(p2), length(p1)):
             total += (v0[0] * v1[1] - v0[1] * v1[0]) * B / d
         n += 1
         uu += tr
