@@ -62,6 +62,11 @@ def type_name(v: Any) -> str:
     return type(v).__name__
 
 
+# Numbers beyond this overflow float64 arithmetic in products of a few of them (a point times a
+# matrix times a weight); no 3ds Max scene comes near it (1e15 inches is 160 astronomical units).
+MAX_MAGNITUDE = 1e15
+
+
 # --- scalar checks --------------------------------------------------------------------------------
 
 def obj(v, ptr, what="an object") -> Dict[str, Any]:
@@ -90,6 +95,8 @@ def number(v, ptr, what="a number") -> float:
         raise SceneError(f"expected {what}, got a number too large to represent", ptr) from None
     if not math.isfinite(f):
         raise SceneError(f"expected {what}, got {v!r} (not finite)", ptr)
+    if abs(f) > MAX_MAGNITUDE:
+        raise SceneError(f"expected {what} of magnitude at most {MAX_MAGNITUDE:g}, got {f:g}", ptr)
     return f
 
 
@@ -98,6 +105,16 @@ def positive(v, ptr, what="a number > 0") -> float:
     if f <= 0:
         raise SceneError(f"expected {what}, got {f:g}", ptr)
     return f
+
+
+def within(lo: float, hi: float, what: str):
+    """A number check for lo <= v <= hi, for fields whose extremes would overflow arithmetic."""
+    def check(v, ptr):
+        f = number(v, ptr, what)
+        if not lo <= f <= hi:
+            raise SceneError(f"expected {what}, got {f:g}", ptr)
+        return f
+    return check
 
 
 def boolean(v, ptr) -> bool:
@@ -382,10 +399,11 @@ def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Sce
     source = f.opt("source", {}, obj)
     units = f.opt("units", {}, obj)
     uf = Fields(units, f.at("units"), ctx, ("meters_per_unit",))
-    meters = uf.opt("meters_per_unit", 0.0254, positive)
+    meters = uf.opt("meters_per_unit", 0.0254, within(1e-9, 1e6, "a number from 1e-9 to 1e6"))
     tf = Fields(f.opt("time", {}, obj), f.at("time"), ctx, ("fps", "start", "end", "unit"))
     unit = tf.opt("unit", "frame", choice, ("frame", "tick"))
-    time = Time(tf.opt("fps", 30.0, positive), tf.opt("start", 0.0, number),
+    fps = tf.opt("fps", 30.0, within(1e-3, 1e6, "a frame rate from 0.001 to 1e6"))
+    time = Time(fps, tf.opt("start", 0.0, number),
                 tf.opt("end", 100.0, number), unit)
     if time.start > time.end:
         raise SceneError(f"time.start ({time.start:g}) is after time.end ({time.end:g})", f.at("time"))
