@@ -1,0 +1,128 @@
+"""Never a partial file, never a lost one: injected writer failures, interrupted batches,
+unwritable folders (output.md "Both")."""
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+import maxpath
+from maxpath.errors import OutputError
+
+ROOT = os.path.dirname(os.path.dirname(__file__))
+QUICK = os.path.join(ROOT, "samples", "quickstart.json")
+EXE = [sys.executable, "-m", "maxpath.cli"]
+
+
+class Boom(RuntimeError):
+    pass
+
+
+@pytest.mark.parametrize("ext,target", [
+    ("usda", "maxpath.writers.usd.build_layer"),
+    ("usdc", "maxpath.writers.usd.build_layer"),
+    ("usdz", "pxr.UsdUtils.CreateNewUsdzPackage"),
+    ("glb", "maxpath.writers.gltf.glb_bytes"),
+    ("gltf", "maxpath.writers.gltf.build"),
+])
+def test_a_writer_failing_midway_leaves_the_old_file(ext, target, tmp_path, monkeypatch):
+    scene = maxpath.load_scene(QUICK)
+    out = tmp_path / f"scene.{ext}"
+    out.write_bytes(b"the user's previous bake")
+    import importlib
+    module_name, attr = target.rsplit(".", 1)
+    module = importlib.import_module(module_name)
+    real = getattr(module, attr)
+
+    def failing(*a, **k):
+        if attr == "build_layer":
+            real(*a, **k)  # author everything, then fail before the rename
+        raise Boom("disk full")
+
+    if ext == "usdz":
+        import maxpath.writers.usd as usdw
+        monkeypatch.setattr(usdw.UsdUtils, "CreateNewUsdzPackage", failing)
+    else:
+        monkeypatch.setattr(module, attr, failing)
+    with pytest.raises(Boom):
+        maxpath.bake(scene, str(out))
+    assert out.read_bytes() == b"the user's previous bake"
+    assert sorted(os.listdir(tmp_path)) == [out.name]
+
+
+def test_side_bin_and_gltf_are_replaced_together(tmp_path, monkeypatch):
+    scene = maxpath.load_scene(QUICK)
+    out = tmp_path / "s.gltf"
+    (tmp_path / "s.bin").write_bytes(b"old bin")
+    out.write_bytes(b"old gltf")
+    import maxpath.writers.gltf as g
+    real = g._write_file
+    calls = []
+
+    def second_fails(path, data, target):
+        calls.append(target)
+        if len(calls) == 2:
+            raise OutputError(f"{target}: cannot write: injected")
+        real(path, data, target)
+
+    monkeypatch.setattr(g, "_write_file", second_fails)
+    with pytest.raises(OutputError):
+        maxpath.bake(scene, str(out), maxpath.BakeOptions(embed=False))
+    assert (tmp_path / "s.bin").read_bytes() == b"old bin" and out.read_bytes() == b"old gltf"
+    assert sorted(os.listdir(tmp_path)) == ["s.bin", "s.gltf"]
+
+
+@pytest.mark.parametrize("target", ["/proc/maxpath-test.usda", "/proc/maxpath-test.glb",
+                                    "{file}/inside.usdc", "{missing}/x.glb"])
+def test_unwritable_output_gives_one_line_and_exit_2(target, tmp_path):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    target = target.format(file=f, missing=tmp_path / "no" / "such")
+    p = subprocess.run(EXE + ["bake", QUICK, "-o", target], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"maxpath: error: {target}: ") and "Traceback" not in p.stderr
+
+
+def test_the_input_is_never_overwritten(tmp_path):
+    src = tmp_path / "scene.usda"  # a scene file named like an output
+    shutil.copy(QUICK, src)
+    before = src.read_bytes()
+    p = subprocess.run(EXE + ["bake", str(src), "-o", str(src)], capture_output=True, text=True)
+    assert p.returncode == 2 and "refusing to overwrite the input scene" in p.stderr
+    os.symlink(src, tmp_path / "link.usda")
+    p = subprocess.run(EXE + ["bake", str(src), "-o", str(tmp_path / "link.usda")], capture_output=True, text=True)
+    assert p.returncode == 2 and "refusing to overwrite the input scene" in p.stderr
+    assert src.read_bytes() == before
+
+
+def test_batch_interrupted_with_sigint_leaves_only_complete_outputs(tmp_path):
+    src = tmp_path / "src"
+    src.mkdir()
+    big = open(os.path.join(ROOT, "samples", "aircraft_circuit.json")).read().replace(
+        '"end": 480', '"end": 60000').replace('"time": 480', '"time": 60000')
+    for i in range(12):
+        (src / f"s{i:02d}.json").write_text(big)
+    out = tmp_path / "out"
+    p = subprocess.Popen(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and not (out.exists() and any(out.iterdir())):
+        time.sleep(0.05)  # wait until the first output or temporary appears
+    time.sleep(0.3)
+    os.killpg(p.pid, signal.SIGINT)  # Ctrl-C reaches the whole process group, workers included
+    _, err = p.communicate(timeout=60)
+    assert p.returncode != 0
+    assert "Traceback" not in err, err
+    names = sorted(os.listdir(out))
+    assert not [n for n in names if n.startswith(".")], names  # no temporaries left
+    assert len(names) < 12  # it really was interrupted
+    from pxr import Usd
+    for n in names:
+        assert Usd.Stage.Open(str(out / n)).GetPrimAtPath("/World/Cessna_172")
