@@ -262,6 +262,15 @@ def bake(scene, output, fmt, quiet, verbose, lenient, **kw):
          f"{report.samples} samples in {time.perf_counter() - t0:.2f} s")
 
 
+# --- schema ---------------------------------------------------------------------------------------
+
+@main.command()
+def schema():
+    """Print the JSON Schema of the scene format (version 1), for exporter writers."""
+    from importlib.resources import files
+    click.echo(files("maxpath").joinpath("scene.schema.json").read_text(encoding="utf-8"), nl=False)
+
+
 # --- diff and verify -------------------------------------------------------------------------------
 
 def print_diff(result, as_json: bool):

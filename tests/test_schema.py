@@ -1,0 +1,56 @@
+"""The shipped JSON Schema accepts every sample and every scene the loader accepts, and rejects
+broken ones: it stays in step with the readers."""
+from __future__ import annotations
+
+import copy
+import glob
+import json
+import os
+
+import jsonschema
+import pytest
+from click.testing import CliRunner
+from hypothesis import given, settings
+
+from maxpath.cli import main
+from strategies import scenes
+
+ROOT = os.path.dirname(os.path.dirname(__file__))
+
+
+@pytest.fixture(scope="module")
+def validator():
+    out = CliRunner().invoke(main, ["schema"])
+    assert out.exit_code == 0
+    schema = json.loads(out.stdout)
+    jsonschema.Draft202012Validator.check_schema(schema)
+    return jsonschema.Draft202012Validator(schema)
+
+
+@pytest.mark.parametrize("sample", sorted(glob.glob(os.path.join(ROOT, "samples", "*.json"))),
+                         ids=os.path.basename)
+def test_samples_are_valid(validator, sample):
+    errors = list(validator.iter_errors(json.load(open(sample))))
+    assert errors == [], [e.message for e in errors]
+
+
+@settings(max_examples=150, deadline=None)
+@given(scenes())
+def test_every_generated_scene_is_valid(validator, tree):
+    errors = list(validator.iter_errors(tree))
+    assert errors == [], [e.message for e in errors]
+
+
+@pytest.mark.parametrize("breakage", [
+    lambda t: t.pop("objects"),
+    lambda t: t["time"].__setitem__("fps", "thirty"),
+    lambda t: t["objects"][0]["path_constraint"].__setitem__("axis", "w"),
+    lambda t: t["objects"][0]["path_constraint"].__setitem__("folow", True),
+    lambda t: t["shapes"][0]["splines"][0].__setitem__("knots", []),
+    lambda t: t["shapes"][0].__setitem__("transform", [[1, 0, 0]]),
+    lambda t: t.__setitem__("maxpath", 2),
+])
+def test_broken_scenes_are_rejected(validator, breakage):
+    tree = copy.deepcopy(json.load(open(os.path.join(ROOT, "samples", "quickstart.json"))))
+    breakage(tree)
+    assert list(validator.iter_errors(tree))
