@@ -262,6 +262,26 @@ def bake(scene, output, fmt, quiet, verbose, lenient, **kw):
          f"{report.samples} samples in {time.perf_counter() - t0:.2f} s")
 
 
+# --- preview --------------------------------------------------------------------------------------
+
+@main.command()
+@click.argument("scene", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              help="preview.png or preview.svg")
+@click.option("--object", "objects", multiple=True, metavar="NAME", help="Only this object (repeatable).")
+@click.option("--axes-every", type=click.IntRange(1), default=None,
+              help="Draw the object's axes every N frames (default: 16 times along the range).")
+@click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors.")
+@verbosity_options
+def preview(scene, output, objects, axes_every, lenient, quiet, verbose):
+    """Draw top and side views of the paths and the baked trajectory, and the percent curve."""
+    _apply_verbosity(quiet, verbose)
+    from .preview import render_preview
+    sc = load(scene, lenient)
+    render_preview(sc, output, select_objects(sc, objects), axes_every)
+    info(f"wrote {output}")
+
+
 # --- schema ---------------------------------------------------------------------------------------
 
 @main.command()

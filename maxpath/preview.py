@@ -1,0 +1,89 @@
+"""``maxpath preview``: a picture of the paths, the baked trajectory with the object's axes at
+intervals (so follow and bank are visible), and the percent curve over time.
+
+Matplotlib is an optional extra (``pip install maxpath[preview]``).
+"""
+from __future__ import annotations
+
+import os
+from typing import Optional, Sequence
+
+import numpy as np
+
+from .errors import MaxpathError, UsageError
+
+AXIS_COLORS = ("#d62728", "#2ca02c", "#1f77b4")  # X red, Y green, Z blue, as in 3ds Max
+TRACK_COLORS = ("#9467bd", "#ff7f0e", "#222222", "#e377c2", "#8c564b", "#17becf")
+
+
+def _track_color(k: int) -> str:
+    return TRACK_COLORS[k % len(TRACK_COLORS)]
+
+
+def _pyplot():
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise MaxpathError("maxpath preview needs matplotlib: pip install 'maxpath[preview]'") from None
+    return plt
+
+
+def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
+                   axes_every: Optional[int] = None) -> None:
+    from .atomic import atomic_outputs, check_target
+    from .curves import compile_curve
+    from .evaluation import evaluate
+    from .pipeline import prepare_paths, sample_path
+    from .timebase import Timebase
+
+    ext = os.path.splitext(output)[1].lower()
+    if ext not in (".png", ".svg"):
+        raise UsageError(f"{output}: preview writes .png or .svg")
+    check_target(output, [scene.file] if scene.file else [])
+    plt = _pyplot()
+    ev = evaluate(scene, objects=objects)
+    names = list(ev.objects)
+    frames = ev.frames
+    paths = prepare_paths(scene, names, frames[:1], "z", 1.0)
+    fig = plt.figure(figsize=(12, 9), dpi=110)
+    grid = fig.add_gridspec(2, 2, height_ratios=[3, 1.4])
+    top, side = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
+    curve_ax = fig.add_subplot(grid[1, :])
+    views = ((top, 0, 1, "Top (X, Y)"), (side, 0, 2, "Side (X, Z)"))
+    allp = [m.positions for m in ev.objects.values()] + [sample_path(p) for p in paths]
+    extent = np.ptp(np.concatenate(allp), axis=0).max() or 1.0
+    arrow = 0.06 * extent
+    every = axes_every or max(1, len(frames) // 16)
+    for ax, i, j, title in views:
+        for p in paths:
+            pts = sample_path(p)
+            ax.plot(pts[:, i], pts[:, j], color="0.65", lw=1.2, ls="--", label=f"path {p.name}")
+        for k, (name, m) in enumerate(ev.objects.items()):
+            ax.plot(m.positions[:, i], m.positions[:, j], lw=1.8, label=name, color=_track_color(k))
+            for f in range(0, len(frames), every):
+                o = m.positions[f]
+                for a in range(3):
+                    d = m.rotations[f, a] * arrow
+                    ax.plot([o[i], o[i] + d[i]], [o[j], o[j] + d[j]], color=AXIS_COLORS[a], lw=1.1)
+            ax.plot(*m.positions[0, [i, j]], "o", color=_track_color(k), ms=5)
+        ax.set_title(title)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+    top.legend(loc="best", fontsize=8)
+    tb = Timebase(scene.time.fps, scene.time.unit)
+    for k, name in enumerate(names):
+        pc = scene.object(name).path_constraint
+        curve_ax.plot(frames, compile_curve(pc.percent, tb)(tb.frame_to_ticks(frames)),
+                      color=_track_color(k), label=f"{name} % along path")
+    curve_ax.set_xlabel("frame")
+    curve_ax.set_ylabel("percent")
+    curve_ax.grid(alpha=0.3)
+    curve_ax.legend(loc="best", fontsize=8)
+    src = os.path.basename(scene.file) if scene.file else "scene"
+    fig.suptitle(f"{src}: axes every {every} frames (X red, Y green, Z blue)")
+    fig.tight_layout()
+    with atomic_outputs(output) as (tmp,):
+        fig.savefig(tmp, format=ext[1:])
+    plt.close(fig)
