@@ -101,7 +101,8 @@ def warn(msg: str):
         click.echo(f"maxpath: warning: {msg}", err=True)
 
 
-@click.group(cls=MaxpathGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=MaxpathGroup, context_settings={"help_option_names": ["-h", "--help"],
+                                                "terminal_width": 100, "max_content_width": 100})
 @click.version_option(__version__, prog_name="maxpath")
 @click.option("--debug", is_flag=True, help="Show a full traceback on errors.")
 @click.pass_context
