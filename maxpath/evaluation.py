@@ -5,6 +5,8 @@ constant, whatever the scene.
 """
 from __future__ import annotations
 
+import os
+
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional, Sequence
 
@@ -99,37 +101,82 @@ def _fmt(frame: float) -> str:
     return f"{frame:g}" if frame != int(frame) else str(int(frame))
 
 
+class ObjectStream:
+    """One object's evaluation as a stream of chunks, for consumers that need not hold every
+    frame's 3x3 matrix (the bake pipeline converts each chunk as it comes)."""
+
+    def __init__(self, scene: Scene, name: str, frames: np.ndarray, tb: Timebase,
+                 chunk: int = DEFAULT_CHUNK):
+        self.name = name
+        self.obj = scene.object(name)
+        self.frames = frames
+        self.tb = tb
+        self.chunk = chunk
+        self.evaluator = ObjectEvaluator(scene, self.obj, tb)
+        self._masks: Dict[str, np.ndarray] = {}
+
+    def chunks(self):
+        """Yield (lo, hi, ChunkResult) over the frames, in order."""
+        nf = len(self.frames)
+        for lo in range(0, nf, self.chunk):
+            hi = min(lo + self.chunk, nf)
+            r = self.evaluator.evaluate(self.tb.frame_to_ticks(self.frames[lo:hi]))
+            for key, m in r.conditions.items():
+                if key not in self._masks:
+                    self._masks[key] = np.zeros(nf, dtype=bool)
+                self._masks[key][lo:hi] |= m
+            yield lo, hi, r
+
+    def warnings(self) -> List[EvalWarning]:
+        """The object's warnings, once per condition with frame ranges (after ``chunks``)."""
+        out = [EvalWarning(self.name, w) for w in self.evaluator.curve_warnings]
+        for key in CONDITIONS:
+            m = self._masks.get(key)
+            if m is not None and m.any():
+                out.append(EvalWarning(self.name, CONDITIONS[key], frame_ranges_text(self.frames, m)))
+        return out
+
+
+def _evaluate_object(scene: Scene, name: str, frames: np.ndarray, tb: Timebase, chunk: int):
+    stream = ObjectStream(scene, name, frames, tb, chunk)
+    nf = len(frames)
+    pos = np.empty((nf, 3))
+    rot = np.empty((nf, 3, 3))
+    for lo, hi, r in stream.chunks():
+        pos[lo:hi] = r.positions
+        rot[lo:hi] = r.rotations
+    motion = ObjectMotion(name, frames, pos, rot, np.asarray(stream.obj.local_scale, dtype=np.float64))
+    return motion, stream.warnings()
+
+
+# Below this many object-frames a thread pool costs more than it saves.
+PARALLEL_MIN_WORK = 200_000
+
+
 def evaluate(scene: Scene, frames: Optional[Sequence[float]] = None,
-             objects: Optional[Iterable[str]] = None, chunk: int = DEFAULT_CHUNK) -> Evaluation:
+             objects: Optional[Iterable[str]] = None, chunk: int = DEFAULT_CHUNK,
+             workers: Optional[int] = None) -> Evaluation:
     """Evaluate every (or the named) object at the given frames (default: the scene's range).
 
     Returns an :class:`Evaluation` whose ``objects`` map names to :class:`ObjectMotion`.
+    Objects are evaluated on ``workers`` threads (default: the cores, for large jobs): numpy
+    releases the GIL in its array loops, and every object is independent.
     """
     tb = Timebase(scene.time.fps, scene.time.unit)
     frames = scene_frames(scene) if frames is None else np.asarray(frames, dtype=np.float64)
     names = [o.name for o in scene.objects] if objects is None else list(objects)
+    for n in names:
+        scene.object(n)  # a KeyError for an unknown name, before any work
+    if workers is None:
+        workers = min(os.cpu_count() or 1, len(names)) if len(names) * len(frames) >= PARALLEL_MIN_WORK else 1
+    if workers > 1 and len(names) > 1:
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(workers) as pool:
+            done = list(pool.map(lambda n: _evaluate_object(scene, n, frames, tb, chunk), names))
+    else:
+        done = [_evaluate_object(scene, n, frames, tb, chunk) for n in names]
     result = Evaluation(scene=scene, fps=scene.time.fps, frames=frames)
-    for name in names:
-        obj = scene.object(name)
-        ev = ObjectEvaluator(scene, obj, tb)
-        nf = len(frames)
-        pos = np.empty((nf, 3))
-        rot = np.empty((nf, 3, 3))
-        masks: Dict[str, np.ndarray] = {}
-        for lo in range(0, nf, chunk):
-            hi = min(lo + chunk, nf)
-            r = ev.evaluate(tb.frame_to_ticks(frames[lo:hi]))
-            pos[lo:hi] = r.positions
-            rot[lo:hi] = r.rotations
-            for key, m in r.conditions.items():
-                if key not in masks:
-                    masks[key] = np.zeros(nf, dtype=bool)
-                masks[key][lo:hi] |= m
-        result.objects[name] = ObjectMotion(name, frames, pos, rot,
-                                            np.asarray(obj.local_scale, dtype=np.float64))
-        result.warnings += [EvalWarning(name, w) for w in ev.curve_warnings]
-        for key in CONDITIONS:
-            if key in masks and masks[key].any():
-                result.warnings.append(
-                    EvalWarning(name, CONDITIONS[key], frame_ranges_text(frames, masks[key])))
+    for name, (motion, warnings) in zip(names, done):
+        result.objects[name] = motion
+        result.warnings += warnings
     return result

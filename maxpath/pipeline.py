@@ -8,9 +8,9 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .convert import Z_TO_Y_UP, fix_hemispheres, rows_to_quaternions
+from .convert import Z_TO_Y_UP, fix_hemispheres, quaternions_to_rows, rows_to_quaternions
 from .errors import UsageError
-from .evaluation import Evaluation, evaluate, frame_range, scene_range
+from .evaluation import frame_range, scene_range
 from .model import Scene
 from .spline import STEPS, ShapeTransform, apply_matrix, bezier, segment_controls
 from .timebase import Timebase
@@ -40,7 +40,6 @@ class BakedObject:
     """One object's samples in the output's basis and units, ready for a writer."""
     name: str
     positions: np.ndarray    # (F, 3)
-    rotations: np.ndarray    # (F, 3, 3) row-vector rotation matrices
     quaternions: np.ndarray  # (F, 4) [x, y, z, w], one hemisphere (dot >= 0 between samples)
     scale: np.ndarray        # (3,)
     pos_keys: Optional[np.ndarray] = None  # sample indices kept by --reduce (None: all)
@@ -53,7 +52,7 @@ class BakedObject:
     def matrices4(self) -> np.ndarray:
         """(F, 4, 4) row-vector matrices (USD's GfMatrix4d convention)."""
         out = np.zeros((len(self.positions), 4, 4))
-        out[:, :3, :3] = self.rotations * self.scale[None, :, None]
+        out[:, :3, :3] = quaternions_to_rows(self.quaternions) * self.scale[None, :, None]
         out[:, 3, :3] = self.positions
         out[:, 3, 3] = 1.0
         return out
@@ -116,13 +115,35 @@ def convert_scale(scale: np.ndarray, up_axis: str) -> np.ndarray:
     return scale[[0, 2, 1]] if up_axis == "y" else scale
 
 
-def prepare_objects(ev: Evaluation, up_axis: str, unit_scale: float) -> List[BakedObject]:
-    out = []
-    for name, m in ev.objects.items():
-        pos, rot = convert_basis(m.positions, m.rotations, up_axis, unit_scale)
-        quats = fix_hemispheres(rows_to_quaternions(rot))
-        out.append(BakedObject(name, pos, rot, quats, convert_scale(m.scale, up_axis)))
-    return out
+def _prepare_object(scene: Scene, name: str, frames: np.ndarray, up_axis: str, unit_scale: float):
+    """Evaluate one object chunk by chunk, converting each chunk to the output basis and to
+    quaternions at once: a bake never holds a 3x3 matrix per frame."""
+    from .evaluation import ObjectStream
+    tb = Timebase(scene.time.fps, scene.time.unit)
+    stream = ObjectStream(scene, name, frames, tb)
+    nf = len(frames)
+    pos = np.empty((nf, 3))
+    quats = np.empty((nf, 4))
+    for lo, hi, r in stream.chunks():
+        p, rot = convert_basis(r.positions, r.rotations, up_axis, unit_scale)
+        pos[lo:hi] = p
+        quats[lo:hi] = rows_to_quaternions(rot)
+    scale = convert_scale(np.asarray(stream.obj.local_scale, dtype=np.float64), up_axis)
+    return BakedObject(name, pos, fix_hemispheres(quats), scale), stream.warnings()
+
+
+def prepare_objects(scene: Scene, names: Sequence[str], frames: np.ndarray, up_axis: str,
+                    unit_scale: float):
+    """(baked objects, warnings) for ``names``, evaluated on threads for large jobs."""
+    from .evaluation import PARALLEL_MIN_WORK
+    work = lambda n: _prepare_object(scene, n, frames, up_axis, unit_scale)  # noqa: E731
+    if len(names) > 1 and len(names) * len(frames) >= PARALLEL_MIN_WORK:
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(min(os.cpu_count() or 1, len(names))) as pool:
+            done = list(pool.map(work, names))
+    else:
+        done = [work(n) for n in names]
+    return [d[0] for d in done], [w for d in done for w in d[1]]
 
 
 def prepare_paths(scene: Scene, names: Sequence[str], frames: np.ndarray, up_axis: str,
@@ -170,18 +191,19 @@ def sample_path(path: BakedPath, time_index: int = 0, per_segment: int = 24) -> 
 def prepare(scene: Scene, options: BakeOptions, fmt: str) -> BakeData:
     """Evaluate and convert for one output format ("usd" or "gltf")."""
     frames = bake_frames(scene, options)
-    names = None if options.objects is None else list(options.objects)
-    ev = evaluate(scene, frames=frames, objects=names)
+    names = [o.name for o in scene.objects] if options.objects is None else list(options.objects)
+    for n in names:
+        scene.object(n)
     if fmt == "gltf":
         up, unit_scale, mpu = "y", scene.units.meters_per_unit, 1.0
     else:
         up, unit_scale, mpu = options.up_axis, 1.0, scene.units.meters_per_unit
-    objects = prepare_objects(ev, up, unit_scale)
+    objects, warnings = prepare_objects(scene, names, frames, up, unit_scale)
     if options.reduce:
         reduce_objects(objects, frames, options.reduce_pos * unit_scale, options.reduce_rot_deg)
-    paths = prepare_paths(scene, list(ev.objects), frames, up, unit_scale) if options.paths else []
+    paths = prepare_paths(scene, names, frames, up, unit_scale) if options.paths else []
     return BakeData(scene, frames, scene.time.fps, mpu, up.upper(), objects, paths,
-                    [str(w) for w in ev.warnings], scene.file)
+                    [str(w) for w in warnings], scene.file)
 
 
 # --- writers, by extension --------------------------------------------------------------------
