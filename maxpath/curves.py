@@ -45,7 +45,7 @@ def compile_curve(curve: Curve, tb: Timebase) -> CompiledCurve:
     values = np.array([k.value for k in curve.keys], dtype=np.float64)
     warnings: List[str] = []
     if curve.type == "linear":
-        inner = lambda t: np.interp(t, times, values)  # noqa: E731  (v = (1-s) v0 + s v1)
+        inner = lambda t: lerp_keys(times, values, t)  # noqa: E731
     elif curve.type == "bezier":
         inner = _bezier_inner(curve.keys, times, values, tb, warnings)
     elif curve.type == "tcb":
@@ -69,7 +69,17 @@ def _compile_sampled(curve: SampledCurve, tb: Timebase) -> CompiledCurve:
     if len(values) == 1:
         return CompiledCurve(lambda t: t, constant=float(values[0]))
     times = tb.unit_to_ticks_exact(curve.start + curve.step * np.arange(len(values)))
-    return CompiledCurve(lambda t: np.interp(t, times, values))
+    return CompiledCurve(lambda t: lerp_keys(times, values, t))
+
+
+def lerp_keys(times, values, t):
+    """Piecewise linear through (times, values), ends held: v = (1-s) v0 + s v1 (section 2).
+
+    The literal formula rather than np.interp's v0 + slope (t - t0): the two round differently,
+    and at 100 % a rounding either side decides between the end and the start of a looped path.
+    """
+    k, s = _segments(times, t)
+    return (1.0 - s) * values[k] + s * values[k + 1]
 
 
 # --- out-of-range types -------------------------------------------------------------------------
