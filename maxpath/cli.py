@@ -185,7 +185,7 @@ def eval_cmd(scene, objects, frames, fmt, lenient, max_frames, quiet, verbose):
     """
     _apply_verbosity(quiet, verbose)
     from .evaluation import evaluate
-    from .report import format_evaluation
+    from .report import write_evaluation
     sc = load(scene, lenient)
     rng = parse_frames(frames)
     from .pipeline import BakeOptions, bake_frames
@@ -193,7 +193,9 @@ def eval_cmd(scene, objects, frames, fmt, lenient, max_frames, quiet, verbose):
     fr = bake_frames(sc, BakeOptions(frames=rng, max_frames=max_frames))
     ev = evaluate(sc, frames=fr, objects=select_objects(sc, objects))
     report_warnings(ev)
-    click.echo(format_evaluation(ev, fmt), nl=False)
+    out = click.get_text_stream("stdout")
+    write_evaluation(ev, fmt, out.write)
+    out.flush()
 
 
 # --- bake -----------------------------------------------------------------------------------------

@@ -1,12 +1,15 @@
-"""Text renderings of evaluations for ``maxpath eval`` (table, CSV, JSON)."""
+"""Text renderings of evaluations for ``maxpath eval`` (table, CSV, JSON), streamed in blocks so
+that ten million frames print without building the whole text in memory."""
 from __future__ import annotations
 
-import io
 import json
+from typing import Callable
 
 import numpy as np
 
 from .convert import rows_to_quaternions
+
+BLOCK = 20_000  # frames rendered at a time
 
 
 def _num(x: float):
@@ -15,31 +18,59 @@ def _num(x: float):
     return int(x) if x.is_integer() else x
 
 
-def format_evaluation(ev, fmt: str) -> str:
+def _inner(values) -> str:
+    """A JSON array's items without its brackets."""
+    return json.dumps(values)[1:-1]
+
+
+def write_evaluation(ev, fmt: str, write: Callable[[str], object]) -> None:
+    """Render ``ev`` as ``fmt`` ("table", "csv" or "json"), passing text blocks to ``write``."""
     if fmt == "json":
-        out = {"fps": _num(ev.fps), "objects": {}}
-        for name, m in ev.objects.items():
-            out["objects"][name] = {"frames": [_num(f) for f in m.frames],
-                                    "matrices": m.matrices.tolist()}
-        return json.dumps(out) + "\n"
-    buf = io.StringIO()
+        write(f'{{"fps": {json.dumps(_num(ev.fps))}, "objects": {{')
+        for i, (name, m) in enumerate(ev.objects.items()):
+            write(("" if i == 0 else ", ") + json.dumps(name) + ': {"frames": [')
+            n = len(m.frames)
+            for lo in range(0, n, BLOCK):
+                write(("" if lo == 0 else ", ") + _inner([_num(f) for f in m.frames[lo:lo + BLOCK]]))
+            write('], "matrices": [')
+            for lo in range(0, n, BLOCK):
+                sub = _matrices(m, lo, min(n, lo + BLOCK))
+                write(("" if lo == 0 else ", ") + _inner(sub.tolist()))
+            write("]}")
+        write("}}\n")
+        return
     if fmt == "csv":
         cols = ["object", "frame"] + [f"{r}{c}" for r in "XYZT" for c in "xyz"]
-        buf.write(",".join(cols) + "\n")
+        write(",".join(cols) + "\n")
         for name, m in ev.objects.items():
-            mats = m.matrices.reshape(len(m.frames), 12)
             q = '"' + name.replace('"', '""') + '"'
-            for f, row in zip(m.frames, mats):
-                buf.write(",".join([q, repr(_num(f))] + [repr(float(v)) for v in row]) + "\n")
-        return buf.getvalue()
+            for lo in range(0, len(m.frames), BLOCK):
+                hi = min(len(m.frames), lo + BLOCK)
+                mats = _matrices(m, lo, hi).reshape(hi - lo, 12)
+                write("".join(",".join([q, repr(_num(f))] + [repr(float(v)) for v in row]) + "\n"
+                              for f, row in zip(m.frames[lo:hi], mats)))
+        return
     for name, m in ev.objects.items():
-        buf.write(f"{name}\n")
-        buf.write(f"{'frame':>10} {'x':>12} {'y':>12} {'z':>12}   {'qx':>9} {'qy':>9} {'qz':>9} {'qw':>9}\n")
-        q = rows_to_quaternions(m.rotations)
-        for f, p, qq in zip(m.frames, m.positions, q):
-            buf.write(f"{_num(f)!s:>10} {p[0]:12.4f} {p[1]:12.4f} {p[2]:12.4f}   "
-                      + " ".join(f"{v:9.6f}" for v in qq) + "\n")
-    return buf.getvalue()
+        write(f"{name}\n")
+        write(f"{'frame':>10} {'x':>12} {'y':>12} {'z':>12}   {'qx':>9} {'qy':>9} {'qz':>9} {'qw':>9}\n")
+        for lo in range(0, len(m.frames), BLOCK):
+            hi = min(len(m.frames), lo + BLOCK)
+            q = rows_to_quaternions(m.rotations[lo:hi])
+            write("".join(f"{_num(f)!s:>10} {p[0]:12.4f} {p[1]:12.4f} {p[2]:12.4f}   "
+                          + " ".join(f"{v:9.6f}" for v in qq) + "\n"
+                          for f, p, qq in zip(m.frames[lo:hi], m.positions[lo:hi], q)))
 
 
-__all__ = ["format_evaluation", "np"]
+def _matrices(m, lo: int, hi: int) -> np.ndarray:
+    """World Matrix3s (rows X, Y, Z, T) of frames lo..hi."""
+    out = np.empty((hi - lo, 4, 3))
+    out[:, :3, :] = m.rotations[lo:hi] * m.scale[None, :, None]
+    out[:, 3, :] = m.positions[lo:hi]
+    return out
+
+
+def format_evaluation(ev, fmt: str) -> str:
+    """The whole rendering as one string (small evaluations, tests)."""
+    parts = []
+    write_evaluation(ev, fmt, parts.append)
+    return "".join(parts)
