@@ -93,6 +93,25 @@ def run_job(job: Job, options, fmt: str, strict: bool, limits=None) -> JobResult
                          time.perf_counter() - t0)
 
 
+def _ignore_sigint():
+    """Workers ignore Ctrl-C: the parent decides, and a running job finishes its file."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _remove_temporaries(jobs: List[Job]) -> None:
+    """Temporaries a killed worker left beside its outputs (atomic.temp_name's pattern)."""
+    import glob
+    for j in jobs:
+        d, base = os.path.split(os.path.abspath(j.output))
+        stem, ext = os.path.splitext(base)
+        for t in glob.glob(os.path.join(glob.escape(d), f".{glob.escape(stem)}.maxpath-*.tmp{ext}")):
+            try:
+                os.remove(t)
+            except OSError:
+                pass
+
+
 def run_batch(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool = False,
               fail_fast: bool = False, strict: bool = True,
               on_result: Optional[Callable[[JobResult, int, int], None]] = None,
@@ -115,21 +134,28 @@ def run_batch(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool =
             if fail_fast and results[-1].status == "failed":
                 break
         return results
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(run_job, j, options, fmt, strict, limits): j for j in todo}
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    futures = {pool.submit(run_job, j, options, fmt, strict, limits): j for j in todo}
+    try:
+        for fut in as_completed(futures):
+            results.append(fut.result())
+            if on_result:
+                on_result(results[-1], len(results), len(jobs))
+            if fail_fast and results[-1].status == "failed":
+                break
+    except KeyboardInterrupt:
+        # Ctrl-C: no new scene starts; the ones running finish their files (a second Ctrl-C
+        # stops them at once, and their temporaries are removed)
         try:
-            for fut in as_completed(futures):
-                results.append(fut.result())
-                if on_result:
-                    on_result(results[-1], len(results), len(jobs))
-                if fail_fast and results[-1].status == "failed":
-                    for f in futures:
-                        f.cancel()
-                    break
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
+            pool.shutdown(wait=True, cancel_futures=True)
+        except KeyboardInterrupt:
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.kill()
+            pool.shutdown(wait=True, cancel_futures=True)
+            _remove_temporaries(todo)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
     return results
 
 

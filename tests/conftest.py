@@ -12,3 +12,27 @@ settings.register_profile("dev", max_examples=60, deadline=None,
 settings.register_profile("long", max_examples=20000, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 settings.load_profile(os.environ.get("MAXPATH_HYPOTHESIS", "ci"))
+
+
+import glob as _glob  # noqa: E402
+
+import pytest  # noqa: E402
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "broken_gltf: the test corrupts a glTF on purpose")
+
+
+@pytest.fixture(autouse=True)
+def _every_gltf_a_test_writes_is_valid(request):
+    """Every .gltf/.glb a test leaves in its tmp_path passes the Khronos validator."""
+    if "tmp_path" not in request.fixturenames or request.node.get_closest_marker("broken_gltf"):
+        yield
+        return
+    root = request.getfixturevalue("tmp_path")
+    yield
+    files = [f for ext in ("gltf", "glb") for f in _glob.glob(f"{root}/**/*.{ext}", recursive=True)
+             if not os.path.basename(f).startswith(".")]
+    if files:
+        from clients import assert_gltf_valid
+        assert_gltf_valid(*files)

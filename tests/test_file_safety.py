@@ -23,6 +23,7 @@ class Boom(RuntimeError):
     pass
 
 
+@pytest.mark.broken_gltf  # the "previous bake" it keeps is not a glTF
 @pytest.mark.parametrize("ext,target", [
     ("usda", "maxpath.writers.usd.build_layer"),
     ("usdc", "maxpath.writers.usd.build_layer"),
@@ -55,6 +56,7 @@ def test_a_writer_failing_midway_leaves_the_old_file(ext, target, tmp_path, monk
     assert sorted(os.listdir(tmp_path)) == [out.name]
 
 
+@pytest.mark.broken_gltf
 def test_side_bin_and_gltf_are_replaced_together(tmp_path, monkeypatch):
     scene = maxpath.load_scene(QUICK)
     out = tmp_path / "s.gltf"
@@ -118,8 +120,9 @@ def test_batch_interrupted_with_sigint_leaves_only_complete_outputs(tmp_path):
     time.sleep(0.3)
     os.killpg(p.pid, signal.SIGINT)  # Ctrl-C reaches the whole process group, workers included
     _, err = p.communicate(timeout=60)
-    assert p.returncode != 0
+    assert p.returncode == 130
     assert "Traceback" not in err, err
+    assert "interrupted" in err
     names = sorted(os.listdir(out))
     assert not [n for n in names if n.startswith(".")], names  # no temporaries left
     assert len(names) < 12  # it really was interrupted

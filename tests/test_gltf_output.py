@@ -123,6 +123,7 @@ def test_quaternions_are_unit_and_in_one_hemisphere(tmp_path):
     assert (np.einsum("ij,ij->i", q[1:], q[:-1]) >= 0).all()
 
 
+@pytest.mark.broken_gltf
 def test_validator_catches_a_broken_file(tmp_path):
     """The client checks can fail: a corrupted accessor is reported."""
     out = str(tmp_path / "b.gltf")

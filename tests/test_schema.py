@@ -54,3 +54,25 @@ def test_broken_scenes_are_rejected(validator, breakage):
     tree = copy.deepcopy(json.load(open(os.path.join(ROOT, "samples", "quickstart.json"))))
     breakage(tree)
     assert list(validator.iter_errors(tree))
+
+
+def test_the_exporter_script_writes_only_fields_the_schema_knows(validator):
+    """exporters/3dsmax/maxpath_export.ms stays in step with the schema: every field name it
+    writes is a property somewhere in the schema."""
+    import re
+    script = open(os.path.join(ROOT, "exporters", "3dsmax", "maxpath_export.ms"), encoding="utf-8").read()
+    written = set(re.findall(r'\\"([a-z_]+)\\": ', script))
+    known = set()
+
+    def walk(node):
+        if isinstance(node, dict):
+            known.update(node.get("properties", {}))
+            for v in node.values():
+                walk(v)
+        elif isinstance(node, list):
+            for v in node:
+                walk(v)
+
+    walk(validator.schema)
+    assert written and written <= known, sorted(written - known)
+    assert {"reference", "relative_offset", "local_rotation", "in_tangent", "ort_after"} <= written
