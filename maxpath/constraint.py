@@ -262,6 +262,10 @@ class ObjectEvaluator:
         terms = np.cross(d[:, 1:], d[:, :-1])  # (v_j - c) x (v_{j-1} - c), j = 1..19
         tn = norm(terms)
         keep = tn > EPS_NORMAL_TERM * (radius ** 2)[:, None]
+        # samples that coincide up to rounding (R ~0 against their magnitude, as for chords):
+        # their terms are rounding noise, so every term is skipped
+        spread = radius > EPS_CHORD * norm(v).max(axis=1)
+        keep &= spread[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
             unit = np.where(keep[..., None], terms / np.where(keep, tn, 1.0)[..., None], 0.0)
         total = unit.sum(axis=1)

@@ -402,10 +402,13 @@ def evaluate_frame(scene, obj, frame):
         m0 = shape_matrix(scene, shapes[0], t)
         v = [transform_point(spline_point(shapes[0].splines[0], j / 20, cv), m0) for j in range(20)]
         c = [sum(p[i] for p in v) / 20 for i in range(3)]
-        R2 = max(length(sub(p, c)) for p in v) ** 2
+        R = max(length(sub(p, c)) for p in v)
+        R2 = R ** 2
         acc = [0.0, 0.0, 0.0]
         kept = 0
         for j in range(1, 20):
+            if R <= 1e-12 * max(length(p) for p in v):
+                break  # the samples coincide: no normal
             term = cross(sub(v[j], c), sub(v[j - 1], c))
             if length(term) <= 1e-9 * R2:
                 continue
