@@ -230,6 +230,21 @@ def bake_options(f):
     return f
 
 
+def terminal_progress(label: str):
+    """A one-line progress display on a terminal (bake)."""
+    def show(stage, done, total):
+        if stage == "writing":
+            click.echo(f"\r\x1b[K{label}: writing...", err=True, nl=False)
+        else:
+            bar = "#" * int(30 * done / max(total, 1))
+            click.echo(f"\r\x1b[K{label}: {stage} [{bar:30}] {done}/{total}", err=True, nl=False)
+
+    def finish():
+        click.echo("\r\x1b[K", err=True, nl=False)
+    show.finish = finish
+    return show
+
+
 def make_bake_options(frames, substeps, objects, up_axis, xform, no_paths, markers, embed,
                       max_frames, reduce=False, reduce_pos=0.004, reduce_rot_deg=0.1, **_):
     from .pipeline import BakeOptions
@@ -258,7 +273,11 @@ def bake(scene, output, fmt, quiet, verbose, lenient, **kw):
     sc = load(scene, lenient)
     options = make_bake_options(**kw)
     select_objects(sc, options.objects)
-    report = run_bake(sc, output, options, fmt)
+    tty = sys.stderr.isatty() and _settings().verbosity >= 0
+    progress = terminal_progress(output) if tty else None
+    report = run_bake(sc, output, options, fmt, progress=progress)
+    if progress:
+        progress.finish()
     for w in report.warnings:
         warn(w)
     info(f"wrote {report.output} ({report.format}): {report.objects} objects x "

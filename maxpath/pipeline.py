@@ -132,11 +132,22 @@ def _prepare_object(scene: Scene, name: str, frames: np.ndarray, up_axis: str, u
     return BakedObject(name, pos, fix_hemispheres(quats), scale), stream.warnings()
 
 
+Progress = Optional[Callable[[str, int, int], None]]  # (stage, done, total)
+
+
 def prepare_objects(scene: Scene, names: Sequence[str], frames: np.ndarray, up_axis: str,
-                    unit_scale: float):
+                    unit_scale: float, progress: Progress = None):
     """(baked objects, warnings) for ``names``, evaluated on threads for large jobs."""
     from .evaluation import PARALLEL_MIN_WORK
-    work = lambda n: _prepare_object(scene, n, frames, up_axis, unit_scale)  # noqa: E731
+    count = [0]
+
+    def work(n):
+        out = _prepare_object(scene, n, frames, up_axis, unit_scale)
+        count[0] += 1
+        if progress:
+            progress("evaluating", count[0], len(names))
+        return out
+
     if len(names) > 1 and len(names) * len(frames) >= PARALLEL_MIN_WORK:
         from concurrent.futures import ThreadPoolExecutor
         with ThreadPoolExecutor(min(os.cpu_count() or 1, len(names))) as pool:
@@ -188,7 +199,7 @@ def sample_path(path: BakedPath, time_index: int = 0, per_segment: int = 24) -> 
     return np.concatenate([pts, ctrl[-1:, 3]])
 
 
-def prepare(scene: Scene, options: BakeOptions, fmt: str) -> BakeData:
+def prepare(scene: Scene, options: BakeOptions, fmt: str, progress: Progress = None) -> BakeData:
     """Evaluate and convert for one output format ("usd" or "gltf")."""
     frames = bake_frames(scene, options)
     names = [o.name for o in scene.objects] if options.objects is None else list(options.objects)
@@ -198,7 +209,7 @@ def prepare(scene: Scene, options: BakeOptions, fmt: str) -> BakeData:
         up, unit_scale, mpu = "y", scene.units.meters_per_unit, 1.0
     else:
         up, unit_scale, mpu = options.up_axis, 1.0, scene.units.meters_per_unit
-    objects, warnings = prepare_objects(scene, names, frames, up, unit_scale)
+    objects, warnings = prepare_objects(scene, names, frames, up, unit_scale, progress)
     if options.reduce:
         reduce_objects(objects, frames, options.reduce_pos * unit_scale, options.reduce_rot_deg)
     paths = prepare_paths(scene, names, frames, up, unit_scale) if options.paths else []
@@ -242,13 +253,19 @@ class BakeReport:
 
 
 def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
-         fmt: Optional[str] = None) -> BakeReport:
-    """Bake ``scene`` into ``output`` (format from its extension unless ``fmt``), atomically."""
+         fmt: Optional[str] = None, progress: Progress = None) -> BakeReport:
+    """Bake ``scene`` into ``output`` (format from its extension unless ``fmt``), atomically.
+
+    ``progress(stage, done, total)``, if given, is told as objects are evaluated and when the
+    file is being written.
+    """
     from .atomic import check_target
     fmt = format_of(output, fmt)
     check_target(output, [scene.file] if scene.file else [])
     family, writer = WRITERS[fmt]
-    data = prepare(scene, options, family)
+    data = prepare(scene, options, family, progress)
+    if progress:
+        progress("writing", 0, 1)
     try:
         writer(data, output, fmt, options)
     except OSError as e:
