@@ -138,7 +138,7 @@ def parse_frames(text: Optional[str]):
 
 
 def load(path: str, lenient: bool, limits=None):
-    from .readers import Limits, load_scene
+    from .readers import load_scene
     warnings: List[str] = []
     scene = load_scene(path, strict=not lenient, limits=limits or _settings().reader_limits(),
                        warnings=warnings)

@@ -190,7 +190,6 @@ class ObjectEvaluator:
 
     def _orientation(self, ticks, u, w, mats, cond) -> np.ndarray:
         pc = self.pc
-        nf = len(u)
         tangent, scale = self._chord(u, w, mats, TANGENT_STEP)
         tiny = norm(tangent) <= EPS_CHORD * scale
         if tiny.any():

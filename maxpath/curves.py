@@ -10,7 +10,7 @@ from typing import Callable, List
 
 import numpy as np
 
-from .model import BezierKey, ConstantCurve, Curve, KeyedCurve, SampledCurve, TCBKey
+from .model import BezierKey, ConstantCurve, Curve, KeyedCurve, SampledCurve
 from .timebase import Timebase
 
 THIRD = 1.0 / 3.0

@@ -12,7 +12,7 @@ from .convert import Z_TO_Y_UP, fix_hemispheres, quaternions_to_rows, rows_to_qu
 from .errors import UsageError
 from .evaluation import frame_range, scene_range
 from .model import Scene
-from .spline import STEPS, ShapeTransform, apply_matrix, bezier, segment_controls
+from .spline import ShapeTransform, apply_matrix, bezier, segment_controls
 from .timebase import Timebase
 
 FORMATS = ("usda", "usdc", "usdz", "gltf", "glb")
@@ -275,4 +275,4 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
 
 
 __all__ = ["BakeOptions", "BakeData", "BakedObject", "BakedPath", "bake", "prepare",
-           "format_of", "sample_path", "STEPS"]
+           "format_of", "sample_path"]

@@ -106,7 +106,6 @@ def inner_value(scene, curve, t):
     keys = curve.keys
     times = key_ticks(scene, curve)
     values = [k.value for k in keys]
-    n = len(keys)
     if t <= times[0]:
         return values[0]
     if t >= times[-1]:
