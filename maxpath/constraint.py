@@ -171,6 +171,9 @@ class ObjectEvaluator:
             rot = np.broadcast_to(np.eye(3), (nf, 3, 3)).copy()
         if zero.any():
             rot[zero] = np.eye(3)
+            for key in list(cond):  # without weights there is no tangent to speak of
+                if key != "zero_weight":
+                    cond[key] = cond[key] & ~zero
         # section 7: world = S_local * R_local * [R | pos]; rotations keep R_local * R (unit)
         if not np.array_equal(self.local, np.eye(3)):
             rot = np.matmul(self.local, rot)
@@ -216,6 +219,8 @@ class ObjectEvaluator:
             ok = ~bad
             y = np.where(ok[:, None], yy, y)
             z = np.where(ok[:, None], zz, z)
+            if "vertical" in cond:  # the normal's frame was used: world Y was not needed
+                cond["vertical"] = cond["vertical"] & ~ok
             used_default = bad & ~tiny
             if used_default.any():
                 cond["no_normal"] = used_default

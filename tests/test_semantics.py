@@ -438,3 +438,16 @@ def test_local_rotation_and_scale():
 def test_follow_off_is_identity_with_local_rotation():
     m, _ = ev1(circle_tree(), frames=[10])
     np.testing.assert_allclose(m.rotations[0], np.eye(3))
+
+
+def test_warnings_name_only_the_conditions_that_decided_the_frame():
+    # zero weights: no tangent warnings on top of the base-position one
+    _, ev = ev1(two_lines(0, 0), frames=[0, 1])
+    assert [w.message for w in ev.warnings] == [
+        "every path weight is 0: the object is at its base position, unrotated"]
+    # a vertical tangent with a usable normal: the normal's frame is used, world Y is not
+    tree = vertical_loop(follow=True, allow_upside_down=True)
+    _, ev = ev1(tree, frames=[0])
+    assert not any("vertical" in w.message for w in ev.warnings)
+    _, ev = ev1(vertical_loop(follow=True), frames=[0])
+    assert any("vertical" in w.message for w in ev.warnings)
