@@ -58,6 +58,15 @@ class _Converter:
         return [nums[0:3], nums[3:6], nums[6:9], nums[9:12]]
 
     # -- elements ----------------------------------------------------------------------------------
+    @staticmethod
+    def _once(d: dict, key: str, value, path: str):
+        """Set a single-valued field; a second element (or an attribute and an element) for it
+        is an error rather than a silent overwrite."""
+        if key in d:
+            raise SceneError(f"<{key}> given more than once (or both as an attribute and an element)",
+                             path)
+        d[key] = value
+
     def _mark(self, ptr: str, path: str):
         self.locations[ptr] = path
 
@@ -90,7 +99,7 @@ class _Converter:
             tag = child.tag
             if tag in ("units", "time", "source"):
                 self._mark(f"/{tag}", cpath)
-                tree[tag] = self._attrs(child, cpath)
+                self._once(tree, tag, self._attrs(child, cpath), cpath)
             elif tag == "shape":
                 ptr = join("/shapes", len(shapes))
                 shapes.append(self.shape(child, cpath, ptr))
@@ -98,7 +107,7 @@ class _Converter:
                 ptr = join("/objects", len(objects))
                 objects.append(self.object(child, cpath, ptr))
             else:
-                tree[tag] = self.generic(child, cpath, f"/{tag}")
+                self._once(tree, tag, self.generic(child, cpath, f"/{tag}"), cpath)
         if shapes or "shapes" not in tree:
             tree["shapes"] = shapes
         if objects or "objects" not in tree:
@@ -116,7 +125,7 @@ class _Converter:
         splines = []
         for child, cpath in self._children(el, path):
             if child.tag == "transform":
-                d["transform"] = self.transform(child, cpath, join(ptr, "transform"))
+                self._once(d, "transform", self.transform(child, cpath, join(ptr, "transform")), cpath)
             elif child.tag == "spline":
                 sptr = join(join(ptr, "splines"), len(splines))
                 self._mark(sptr, cpath)
@@ -175,7 +184,7 @@ class _Converter:
         for child, cpath in self._children(el, path):
             cptr = join(ptr, child.tag)
             if child.tag == "path_constraint":
-                d["path_constraint"] = self.path_constraint(child, cpath, cptr)
+                self._once(d, "path_constraint", self.path_constraint(child, cpath, cptr), cpath)
             elif child.tag == "reference":
                 self._mark(cptr, cpath)
                 times, mats = [], []
@@ -188,7 +197,7 @@ class _Converter:
                         raise SceneError("missing required attribute 'time'", tpath)
                     times.append(self._number(tel.get("time"), f"{tpath}@time"))
                     mats.append(self._matrix(tel.text, tpath))
-                d["reference"] = {"times": times, "transforms": mats}
+                self._once(d, "reference", {"times": times, "transforms": mats}, cpath)
             else:
                 d[child.tag] = self.generic(child, cpath, cptr)
         return d
@@ -205,12 +214,12 @@ class _Converter:
                 p = self._attrs(child, cpath)
                 for wel, wpath in self._children(child, cpath):
                     if wel.tag == "weight":
-                        p["weight"] = self.curve(wel, wpath, join(pptr, "weight"))
+                        self._once(p, "weight", self.curve(wel, wpath, join(pptr, "weight")), wpath)
                     else:
                         p[wel.tag] = self.generic(wel, wpath, join(pptr, wel.tag))
                 paths.append(p)
             elif child.tag in CURVE_FIELDS:
-                d[child.tag] = self.curve(child, cpath, cptr)
+                self._once(d, child.tag, self.curve(child, cpath, cptr), cpath)
             else:
                 d[child.tag] = self.generic(child, cpath, cptr)
         d["paths"] = paths
