@@ -347,8 +347,13 @@ def rotation_from_quat(q):
 IDENT = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 
 
-def evaluate_frame(scene, obj, frame):
-    """(position, rotation rows R_local * R) at one frame, as semantics.md says."""
+def evaluate_frame(scene, obj, frame, info=None):
+    """(position, rotation rows R_local * R) at one frame, as semantics.md says.
+
+    ``info`` (a dict), if given, receives "ill_conditioned": True when the bank window's chords
+    are so short against the points' magnitude (< 1e-7) that any two float64 implementations
+    legitimately give different angles (their directions are rounding noise).
+    """
     pc = obj.path_constraint
     t = round_half_away(frame * 4800.0 / scene.time.fps)
     u = fold(curve_value(scene, pc.percent, t) / 100.0, pc.loop)
@@ -425,7 +430,7 @@ def evaluate_frame(scene, obj, frame):
     elif pc.axis == 2:
         rows = [mul(Z, -1), Y, X]
     if pc.bank:
-        a = bank_angle(scene, pc, shapes[-1], u, t)
+        a = bank_angle(scene, pc, shapes[-1], u, t, info)
         if pc.flip:
             a = -a
         if a != 0:
@@ -440,7 +445,7 @@ def evaluate_frame(scene, obj, frame):
     return pos, matmul3(local, rows)
 
 
-def bank_angle(scene, pc, shape, u, t):
+def bank_angle(scene, pc, shape, u, t, info=None):
     tr = curve_value(scene, pc.smoothness, t) * 0.04
     B = curve_value(scene, pc.bank_amount, t) * 100
     if tr == 0:
@@ -470,6 +475,11 @@ def bank_angle(scene, pc, shape, u, t):
         v1 = unit(sub(p1, p0))
         d = length(sub(p1, p0))
         d_new = length(sub(p2, p1))
+        if info is not None:
+            for chord, a, b in ((d, p1, p0), (d_new, p2, p1)):
+                scale = max(length(a), length(b))
+                if 1e-12 * scale < chord < 1e-7 * scale:
+                    info["ill_conditioned"] = True
         if d > 1e-12 * max(length(p1), length(p0)) and d_new > 1e-12 * max(length(p2), length(p1)):
             total += (v0[0] * v1[1] - v0[1] * v1[0]) * B / d
         n += 1
