@@ -451,3 +451,10 @@ def test_warnings_name_only_the_conditions_that_decided_the_frame():
     assert not any("vertical" in w.message for w in ev.warnings)
     _, ev = ev1(vertical_loop(follow=True), frames=[0])
     assert any("vertical" in w.message for w in ev.warnings)
+
+
+def test_default_percent_of_a_range_within_one_tick_is_constant():
+    tree = line_tree([(0, 0, 0), (100, 0, 0)])
+    tree["time"] = {"fps": 30, "start": 0, "end": 1e-6}  # both ends on tick 0
+    m, _ = ev1(tree, frames=[0])
+    np.testing.assert_allclose(m.positions, [[0, 0, 0]])

@@ -313,8 +313,9 @@ def _path_constraint(v, ptr, ctx, tb, shapes: Dict[str, Shape], time: Time):
         paths.append(PathTarget(shape, pf.opt("weight", ConstantCurve(50.0), curve, ctx, tb)))
     if f.has("percent"):
         percent = f.req("percent", curve, ctx, tb)
-    elif time.start == time.end:
-        percent = ConstantCurve(0.0)  # section 2: the default percent curve of an empty range
+    elif time.start == time.end or tb.to_ticks(time.start) == tb.to_ticks(time.end):
+        # section 2: the default percent curve of an empty range (also one within a tick)
+        percent = ConstantCurve(0.0)
     else:
         percent = KeyedCurve("linear", (LinearKey(time.start, 0.0), LinearKey(time.end, 100.0)))
     return PathConstraint(
