@@ -140,7 +140,8 @@ def _segments(times, t):
     t = np.clip(t, times[0], times[-1])
     k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
     dt = times[k + 1] - times[k]
-    return k, (t - times[k]) / dt
+    # sample times that coincide in float64 (a tiny step far from zero) hold the earlier sample
+    return k, np.where(dt > 0, (t - times[k]) / np.where(dt > 0, dt, 1.0), 0.0)
 
 
 # --- bezier -------------------------------------------------------------------------------------

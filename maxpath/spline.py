@@ -62,7 +62,9 @@ class ShapeTransform:
             return np.broadcast_to(self.static, (len(ticks), 4, 3))
         times = self._times
         idx = np.clip(np.searchsorted(times, ticks, side="right") - 1, 0, len(times) - 2)
-        f = np.clip((ticks - times[idx]) / (times[idx + 1] - times[idx]), 0.0, 1.0)[:, None]
+        span = times[idx + 1] - times[idx]
+        f = np.clip(np.where(span > 0, (ticks - times[idx]) / np.where(span > 0, span, 1.0), 0.0),
+                    0.0, 1.0)[:, None]
         m = (1.0 - f) * self._mats[idx] + f * self._mats[idx + 1]
         return m.reshape(len(ticks), 4, 3)
 
