@@ -57,9 +57,10 @@ def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
     arrow = 0.06 * extent
     every = axes_every or max(1, len(frames) // 16)
     for ax, i, j, title in views:
-        for p in paths:
+        for n, p in enumerate(paths):
             pts = sample_path(p)
-            ax.plot(pts[:, i], pts[:, j], color="0.65", lw=1.2, ls="--", label=f"path {p.name}")
+            ax.plot(pts[:, i], pts[:, j], color=("0.55", "0.7")[n % 2], lw=1.2,
+                    ls=("--", ":", "-.")[n % 3], label=f"path {p.name}")
         for k, (name, m) in enumerate(ev.objects.items()):
             ax.plot(m.positions[:, i], m.positions[:, j], lw=1.8, label=name, color=_track_color(k))
             for f in range(0, len(frames), every):
