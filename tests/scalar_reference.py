@@ -350,9 +350,10 @@ IDENT = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 def evaluate_frame(scene, obj, frame, info=None):
     """(position, rotation rows R_local * R) at one frame, as semantics.md says.
 
-    ``info`` (a dict), if given, receives "ill_conditioned": True when the bank window's chords
-    are so short against the points' magnitude (< 1e-7) that any two float64 implementations
-    legitimately give different angles (their directions are rounding noise).
+    ``info`` (a dict), if given, receives "ill_conditioned": True when the tangent chord (< 1e-6)
+    or the bank window's chords (< 1e-7) are so short against the points' magnitude that any
+    two float64 implementations legitimately give different frames (their directions are
+    rounding noise at the level of the 1e-9 decisions).
     """
     pc = obj.path_constraint
     t = round_half_away(frame * 4800.0 / scene.time.fps)
@@ -390,6 +391,10 @@ def evaluate_frame(scene, obj, frame, info=None):
             break
     else:
         return pos, local
+    if info is not None and length(tan) < 1e-6 * scale:
+        # the tangent's direction is known to ~1e-16 * scale / |T| > 1e-10: the 1e-9 tests
+        # (vertical, parallel to the normal) can go either way in two implementations
+        info["ill_conditioned"] = True
     X = unit(tan)
     if pc.flip:
         X = mul(X, -1)
