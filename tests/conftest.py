@@ -5,7 +5,9 @@ from hypothesis import HealthCheck, settings
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-settings.register_profile("ci", max_examples=1500, deadline=None,
+# CI is reproducible (the same scenes on every run, so a red CI is always reproducible locally);
+# the "long" profile explores new random scenes (MAXPATH_HYPOTHESIS=long).
+settings.register_profile("ci", max_examples=1500, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 settings.register_profile("dev", max_examples=60, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
