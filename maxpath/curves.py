@@ -129,6 +129,7 @@ def _ort_side(inner, ts, start, end, length, ort, side):
 
 
 def _hermite(s, v0, v1, m0, m1):
+    """Cubic Hermite in s with tangents per unit s (section 2: TCB segments)."""
     s2 = s * s
     s3 = s2 * s
     return ((2 * s3 - 3 * s2 + 1) * v0 + (s3 - 2 * s2 + s) * m0

@@ -153,6 +153,19 @@ def _evaluate_object(scene: Scene, name: str, frames: np.ndarray, tb: Timebase, 
 PARALLEL_MIN_WORK = 200_000
 
 
+def map_objects(fn, names: Sequence[str], n_frames: int, workers: Optional[int] = None) -> list:
+    """``[fn(name) for name in names]``, on threads when the job is large enough to gain:
+    numpy releases the GIL in its array loops, and every object is independent."""
+    if workers is None:
+        big = len(names) * n_frames >= PARALLEL_MIN_WORK
+        workers = min(os.cpu_count() or 1, len(names)) if big else 1
+    if workers > 1 and len(names) > 1:
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(workers) as pool:
+            return list(pool.map(fn, names))
+    return [fn(n) for n in names]
+
+
 def evaluate(scene: Scene, frames: Optional[Sequence[float]] = None,
              objects: Optional[Iterable[str]] = None, chunk: int = DEFAULT_CHUNK,
              workers: Optional[int] = None) -> Evaluation:
@@ -167,14 +180,8 @@ def evaluate(scene: Scene, frames: Optional[Sequence[float]] = None,
     names = [o.name for o in scene.objects] if objects is None else list(objects)
     for n in names:
         scene.object(n)  # a KeyError for an unknown name, before any work
-    if workers is None:
-        workers = min(os.cpu_count() or 1, len(names)) if len(names) * len(frames) >= PARALLEL_MIN_WORK else 1
-    if workers > 1 and len(names) > 1:
-        from concurrent.futures import ThreadPoolExecutor
-        with ThreadPoolExecutor(workers) as pool:
-            done = list(pool.map(lambda n: _evaluate_object(scene, n, frames, tb, chunk), names))
-    else:
-        done = [_evaluate_object(scene, n, frames, tb, chunk) for n in names]
+    done = map_objects(lambda n: _evaluate_object(scene, n, frames, tb, chunk), names,
+                       len(frames), workers)
     result = Evaluation(scene=scene, fps=scene.time.fps, frames=frames)
     for name, (motion, warnings) in zip(names, done):
         result.objects[name] = motion

@@ -138,7 +138,7 @@ Progress = Optional[Callable[[str, int, int], None]]  # (stage, done, total)
 def prepare_objects(scene: Scene, names: Sequence[str], frames: np.ndarray, up_axis: str,
                     unit_scale: float, progress: Progress = None):
     """(baked objects, warnings) for ``names``, evaluated on threads for large jobs."""
-    from .evaluation import PARALLEL_MIN_WORK
+    from .evaluation import map_objects
     count = [0]
 
     def work(n):
@@ -148,12 +148,7 @@ def prepare_objects(scene: Scene, names: Sequence[str], frames: np.ndarray, up_a
             progress("evaluating", count[0], len(names))
         return out
 
-    if len(names) > 1 and len(names) * len(frames) >= PARALLEL_MIN_WORK:
-        from concurrent.futures import ThreadPoolExecutor
-        with ThreadPoolExecutor(min(os.cpu_count() or 1, len(names))) as pool:
-            done = list(pool.map(work, names))
-    else:
-        done = [work(n) for n in names]
+    done = map_objects(work, names, len(frames))
     return [d[0] for d in done], [w for d in done for w in d[1]]
 
 

@@ -102,6 +102,14 @@ def key_ticks(scene, curve):
     return [tick_of(scene, k.time) for k in curve.keys]
 
 
+def bracket(times, t):
+    """(i, s) with times[i] <= t < times[i+1], s the fraction; t strictly inside the times."""
+    i = 0
+    while not (times[i] <= t < times[i + 1]):
+        i += 1
+    return i, (t - times[i]) / (times[i + 1] - times[i])
+
+
 def inner_value(scene, curve, t):
     keys = curve.keys
     times = key_ticks(scene, curve)
@@ -110,13 +118,10 @@ def inner_value(scene, curve, t):
         return values[0]
     if t >= times[-1]:
         return values[-1]
-    i = 0
-    while not (times[i] <= t < times[i + 1]):
-        i += 1
+    i, s = bracket(times, t)
     t0, t1 = times[i], times[i + 1]
     v0, v1 = values[i], values[i + 1]
     dt = t1 - t0
-    s = (t - t0) / dt
     if curve.type == "linear":
         return (1 - s) * v0 + s * v1
     if curve.type == "tcb":
@@ -208,10 +213,7 @@ def curve_value(scene, curve, t):
             return vals[0]
         if t >= times[-1]:
             return vals[-1]
-        i = 0
-        while not (times[i] <= t < times[i + 1]):
-            i += 1
-        s = (t - times[i]) / (times[i + 1] - times[i])
+        i, s = bracket(times, t)
         return (1 - s) * vals[i] + s * vals[i + 1]
     assert isinstance(curve, KeyedCurve)
     if len(curve.keys) == 1:
@@ -321,10 +323,7 @@ def shape_matrix(scene, shape, t):
         return [list(r) for r in mats[0]]
     if t >= times[-1]:
         return [list(r) for r in mats[-1]]
-    i = 0
-    while not (times[i] <= t < times[i + 1]):
-        i += 1
-    s = (t - times[i]) / (times[i + 1] - times[i])
+    i, s = bracket(times, t)
     return [[(1 - s) * mats[i][r][c] + s * mats[i + 1][r][c] for c in range(3)] for r in range(4)]
 
 
