@@ -56,12 +56,17 @@ def atomic_outputs(*targets: str) -> Iterator[List[str]]:
     """
     temps = [temp_name(t) for t in targets]
     try:
-        yield temps
-        for tmp in temps:
-            if not os.path.exists(tmp):
-                raise OutputError(f"{tmp}: the writer produced no file")
-        for tmp, target in zip(temps, targets, strict=True):
-            os.replace(tmp, target)
+        try:
+            yield temps
+            for tmp in temps:
+                if not os.path.exists(tmp):
+                    raise OutputError(f"{tmp}: the writer produced no file")
+            for tmp, target in zip(temps, targets, strict=True):
+                os.replace(tmp, target)
+        except OSError as e:  # the system refused (no space, no right, not a real folder)
+            bad = next((t for t, tmp in zip(targets, temps, strict=True) if e.filename in (t, tmp)),
+                       targets[0] if targets else "")
+            raise OutputError(f"{bad}: cannot write: {e.strerror or e}") from None
     except BaseException:
         for tmp in temps:
             with contextlib.suppress(OSError):

@@ -239,6 +239,16 @@ def _remove_temporaries(jobs: List[Job]) -> None:
                 os.remove(t)
 
 
+def _identity(path: str):
+    """Which file a path is now (inode, mtime, size): an atomic rename of a new output changes
+    it, so a job whose output changed finished its file, interrupted or not."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_ino, st.st_mtime_ns, st.st_size
+
+
 def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool = False,
               fail_fast: bool = False, strict: bool = True,
               on_result: Optional[Callable[[JobResult, int, int], None]] = None,
@@ -289,6 +299,7 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
                     not_tried(todo[i + 1:])
                     break
             return results
+        before = {j.output: _identity(j.output) for j in todo}
         pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
         futures = {pool.submit(run_job, j, options, fmt, strict, limits, asset, fail_on): j
                    for j in todo}
@@ -311,15 +322,29 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
                             done(r)
                     break
         except KeyboardInterrupt:
-            # Ctrl-C: no new scene starts; the ones running finish their files (a second Ctrl-C
-            # stops them at once, and their temporaries are removed)
-            try:
-                pool.shutdown(wait=True, cancel_futures=True)
-            except KeyboardInterrupt:
-                for proc in list(getattr(pool, "_processes", {}).values()):
+            # Ctrl-C or SIGTERM: no new scene starts and the running ones stop at once; their
+            # temporaries are removed, so every output is as it was, or complete (an atomic
+            # rename happened): those are recorded, whether or not their result came back
+            for f in futures:
+                f.cancel()
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                with contextlib.suppress(OSError):
                     proc.kill()
-                pool.shutdown(wait=True, cancel_futures=True)
-                _remove_temporaries(todo)
+            pool.shutdown(wait=True, cancel_futures=True)
+            _remove_temporaries(todo)
+            seen = {r.output for r in results}
+            for fut, j in futures.items():
+                if j.output in seen:
+                    continue
+                if fut.done() and not fut.cancelled() and fut.exception() is None:
+                    r = fut.result()
+                    record(r)
+                    done(r)
+                elif _identity(j.output) not in (None, before[j.output]):
+                    r = JobResult(j.source, j.output, "converted", "finished as the batch was "
+                                  "interrupted", 0.0, note=j.note)
+                    record(r)
+                    done(r)
             raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)

@@ -5,12 +5,13 @@ Modules that import numpy or pxr are imported inside the commands that need them
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import sys
 import time
-from dataclasses import fields
+from dataclasses import fields, replace
 from importlib.resources import files
 from typing import Any, List, Optional
 
@@ -44,6 +45,17 @@ def _settings() -> Settings:
     return root.obj if isinstance(root.obj, Settings) else Settings()
 
 
+def _terminate_as_interrupt() -> None:
+    """SIGTERM (a farm's kill, a CI timeout) stops maxpath as Ctrl-C does: temporaries removed,
+    workers stopped, a batch's finished outputs recorded, exit 130."""
+    import signal
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+    with contextlib.suppress(ValueError):  # not the main thread (a library caller's): left alone
+        signal.signal(signal.SIGTERM, handler)
+
+
 class MaxpathGroup(click.Group):
     """Turns every MaxpathError, and click's own usage errors, into one line on stderr and exit
     code 2 (traceback: --debug)."""
@@ -51,6 +63,9 @@ class MaxpathGroup(click.Group):
     def main(self, args=None, prog_name=None, **kwargs):  # type: ignore[override]
         kwargs["standalone_mode"] = False
         prog_name = prog_name or "maxpath"  # also under `python -m maxpath.cli`
+        if not (sys.argv[1:] if args is None else list(args)):
+            args = ["--help"]  # bare `maxpath`: its help, as help (exit 0)
+        _terminate_as_interrupt()
         try:
             rv = super().main(args, prog_name, **kwargs)
         except click.UsageError as e:
@@ -82,6 +97,12 @@ class MaxpathGroup(click.Group):
             ctx.exit(ExitCode.INTERRUPTED)
         except (click.exceptions.Exit, click.ClickException, click.Abort):
             raise
+        except OSError as e:  # the system refused (a folder that is not one, no space, no right)
+            if isinstance(ctx.obj, Settings) and ctx.obj.debug:
+                raise
+            where = f"{e.filename}: " if e.filename else ""
+            click.echo(f"maxpath: error: {where}{e.strerror or e}", err=True)
+            ctx.exit(ExitCode.USAGE)
         except Exception as e:  # a bug: say so in one line unless --debug
             if isinstance(ctx.obj, Settings) and ctx.obj.debug:
                 raise
@@ -98,8 +119,8 @@ def option_for(cls, name: str, **extra):
     kw = dict(default=f.default, help=meta["help"], show_default=True)
     if "metavar" in meta:
         kw["metavar"] = meta["metavar"]
-    if "choices" in meta:
-        kw["type"] = click.Choice(list(meta["choices"]))
+    if "choices" in meta:  # USD spells its up axis "Y": either case
+        kw["type"] = click.Choice(list(meta["choices"]), case_sensitive=False)
     elif isinstance(f.default, bool) and "/" not in meta["cli"]:
         kw["is_flag"] = True
         kw["show_default"] = False
@@ -152,10 +173,13 @@ def warn(msg: str):
                                                 "terminal_width": 100, "max_content_width": 100})
 @click.version_option(__version__, prog_name="maxpath")
 @click.option("--debug", is_flag=True, help="Show a full traceback on errors.")
+@click.option("-v", "--verbose", "verbose", count=True,
+              help="Print more detail, for every command (as each command's own -v).")
+@click.option("-q", "--quiet", "quiet", is_flag=True, help="Print errors only, for every command.")
 @click.pass_context
-def main(ctx, debug):
+def main(ctx, debug, verbose, quiet):
     """Evaluate 3ds Max Path Constraints exactly and bake them to USD and glTF."""
-    ctx.obj = Settings(debug=debug)
+    ctx.obj = Settings(debug=debug, verbosity=-1 if quiet else verbose)
 
 
 # --- shared option parsing ------------------------------------------------------------------------
@@ -380,6 +404,27 @@ def bake(ctx, scene, output, fmt, over, onto, map_file, dry_run, quiet, verbose,
     for w in report.warnings:
         warn(w.text())
     info(f"wrote {report.output} ({report.format}): {report.summary()} in {time.perf_counter() - t0:.2f} s")
+    _bake_details(sc, report, options, over or onto)
+
+
+def _bake_details(sc, report, options, asset) -> None:
+    """-v: what the bake read and wrote, beyond the summary line."""
+    if _settings().verbosity < 1:
+        return
+    t = sc.time
+    info(f"  scene {sc.file}: format {sc.version}, {t.fps:g} fps, frames {t.start:g}..{t.end:g} "
+         f"({t.unit}s), {len(sc.objects)} object(s), {sum(n.computed for n in sc.nodes)} computed "
+         f"node(s), {len(sc.shapes)} shape(s), 1 unit = {sc.units.meters_per_unit:g} m", 1)
+    fr = options.frames
+    info(f"  frames: {'the scene range' if fr.range is None else fr.range}, {fr.substeps} per frame"
+         + (f", written from {fr.start_at:g}" if fr.start_at is not None else "")
+         + (f", at {fr.fps:g} fps" if getattr(fr, "fps", None) else ""), 1)
+    if asset:
+        info(f"  onto the asset {asset}", 1)
+    codes: dict = {}
+    for w in report.warnings:
+        codes[w.code] = codes.get(w.code, 0) + 1
+    info("  warnings: " + (", ".join(f"{c} x{n}" for c, n in sorted(codes.items())) or "none"), 1)
 
 
 def _failing_check(codes, scene_path):
@@ -484,10 +529,12 @@ def print_diff(result, as_json: bool):
               show_default=True, help="Rotation tolerance, degrees.")
 @click.option("--frames", metavar="A:B[:STEP]", help="Compare at these frames (files are "
               "interpolated as their players do); default: the frames both sides have.")
+@click.option("--object", "objects", multiple=True, metavar="NAME",
+              help="Compare only this object or computed node (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.option("--lenient", is_flag=True, help="Unknown scene fields are warnings.")
 @verbosity_options
-def diff(a, b, pos_tol, rot_tol_deg, frames, as_json, lenient, quiet, verbose, **kw):
+def diff(a, b, pos_tol, rot_tol_deg, frames, objects, as_json, lenient, quiet, verbose, **kw):
     """Compare two baked motions: scenes, USD or glTF files, in any combination.
 
     Objects are matched by source name, q and -q are the same rotation, glTF is read back into
@@ -503,6 +550,14 @@ def diff(a, b, pos_tol, rot_tol_deg, frames, as_json, lenient, quiet, verbose, *
     tracks_b = load_tracks(_existing(b), fr, lenient, limits)
     for w in tracks_a.warnings + tracks_b.warnings:
         warn(f"{w.file}: {w.message}" if w.file else w.message)
+    if objects:
+        for name in objects:
+            if name not in tracks_a.tracks and name not in tracks_b.tracks:
+                known = sorted(set(tracks_a.tracks) | set(tracks_b.tracks))
+                raise UsageError(f"--object: {name!r} is in neither file (objects: "
+                                 f"{', '.join(known[:20])}{', ...' if len(known) > 20 else ''})")
+        tracks_a, tracks_b = (replace(t, tracks={n: v for n, v in t.tracks.items() if n in objects})
+                              for t in (tracks_a, tracks_b))
     scene_units = [t.meters_per_unit for t, p in ((tracks_a, a), (tracks_b, b))
                    if p.lower().endswith((".json", ".xml"))]
     units = scene_units[0] if scene_units else None
@@ -575,6 +630,9 @@ def validate(scenes, lenient, as_json, globs, quiet, verbose, **kw):
     from .readers import validate_file  # lazy: numpy
     limits = limits_from(kw)
     files = scene_files(scenes, globs or DEFAULT_GLOBS)
+    if not files:  # a CI gate with a wrong path must not pass
+        raise UsageError(f"{', '.join(scenes)}: no scenes found (patterns: "
+                         f"{', '.join(globs or DEFAULT_GLOBS)})")
     results: List[dict] = []
     for path in files:
         problems = validate_file(path, strict=not lenient, limits=limits)

@@ -30,9 +30,25 @@ def available() -> bool:
 _DONE = object()
 
 
-def _run(produce: Callable[[], Iterator], send, ahead: int) -> None:
+def _die_with_parent() -> None:
+    """Linux: the kernel kills this process when its parent dies, however the parent dies (a
+    SIGKILL leaves no handler to stop the worker)."""
+    try:
+        import ctypes
+        import signal
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux's libc: the pipe's end still stops the worker
+        pass
+
+
+def _run(produce: Callable[[], Iterator], send, ahead: int, recv=None) -> None:
     """In the worker: make the items on this thread, send them from another, so that making
     goes on while a send waits for the reader (a pipe holds far less than one item)."""
+    _die_with_parent()
+    if recv is not None:
+        # the fork's copy of the reading end: left open, a send to a dead reader blocks forever
+        recv.close()
     items: queue.Queue = queue.Queue(maxsize=ahead)
 
     def sender():
@@ -69,7 +85,8 @@ def made_in_worker(produce: Callable[[], Iterator[T]], ahead: int = 64) -> Itera
     """
     ctx = multiprocessing.get_context("fork")
     recv, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_run, args=(produce, send, ahead), daemon=True, name="maxpath-evaluation")
+    proc = ctx.Process(target=_run, args=(produce, send, ahead, recv), daemon=True,
+                       name="maxpath-evaluation")
     proc.start()
     send.close()  # the worker holds the only writing end: its exit ends the pipe
     try:

@@ -11,7 +11,30 @@ import subprocess
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CHECKER = os.path.join(os.path.dirname(ROOT), "shared", "tools", "mxscheck", "run_tests.sh")
+
+
+def _checker():
+    """The MAXScript checker: $MAXPATH_MXSCHECK, else shared/tools/mxscheck beside the clone or
+    beside any folder above it (CI puts the clone next to ../shared), else beside the working
+    folder."""
+    env = os.environ.get("MAXPATH_MXSCHECK")
+    if env:
+        return env if env.endswith(".sh") else os.path.join(env, "run_tests.sh")
+    starts = [ROOT, os.getcwd()]
+    for start in starts:
+        d = os.path.abspath(start)
+        while True:
+            candidate = os.path.join(d, "shared", "tools", "mxscheck", "run_tests.sh")
+            if os.path.exists(candidate):
+                return candidate
+            up = os.path.dirname(d)
+            if up == d:
+                break
+            d = up
+    return os.path.join(os.path.dirname(ROOT), "shared", "tools", "mxscheck", "run_tests.sh")
+
+
+CHECKER = _checker()
 SCRIPTS = sorted(glob.glob(os.path.join(ROOT, "exporters", "**", "*.ms"), recursive=True))
 
 

@@ -103,29 +103,54 @@ def test_the_input_is_never_overwritten(tmp_path):
     assert src.read_bytes() == before
 
 
-def test_batch_interrupted_with_sigint_leaves_only_complete_outputs(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_batch_interrupted_leaves_every_output_untouched_or_complete_and_recorded(tmp_path, sig):
+    """Ctrl-C (or SIGTERM) in a batch over outputs that exist already: afterwards each output is
+    either the old file, byte for byte, or a complete new one recorded in the batch's record;
+    no temporary is left; the exit is 130; the next run converts exactly the others. Whatever
+    the moment the signal lands (the test waits for one finished output and one begun)."""
+    import json
     src = tmp_path / "src"
     src.mkdir()
     big = open(os.path.join(ROOT, "samples", "aircraft_circuit.json")).read().replace(
         '"end": 480', '"end": 60000').replace('"time": 480', '"time": 60000')
-    for i in range(12):
-        (src / f"s{i:02d}.json").write_text(big)
     out = tmp_path / "out"
+    out.mkdir()
+    for i in range(8):
+        (src / f"s{i:02d}.json").write_text(big)
+        (out / f"s{i:02d}.usdc").write_bytes(b"an older bake")  # pre-filled outputs
     p = subprocess.Popen(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          start_new_session=True)
-    deadline = time.time() + 60
-    while time.time() < deadline and not (out.exists() and any(out.iterdir())):
-        time.sleep(0.05)  # wait until the first output or temporary appears
-    time.sleep(0.3)
-    os.killpg(p.pid, signal.SIGINT)  # Ctrl-C reaches the whole process group, workers included
+
+    def finished():
+        return [n for n in os.listdir(out) if n.endswith(".usdc") and not n.startswith(".")
+                and (out / n).read_bytes() != b"an older bake"]
+    deadline = time.time() + 120
+    while time.time() < deadline and not finished() and p.poll() is None:
+        time.sleep(0.02)
+    os.killpg(p.pid, sig)
     _, err = p.communicate(timeout=60)
-    assert p.returncode == 130
+    assert p.returncode == 130, err
     assert "Traceback" not in err, err
     assert "interrupted" in err
     names = sorted(os.listdir(out))
-    assert not [n for n in names if n.startswith(".")], names  # no temporaries left
-    assert len(names) < 12  # it really was interrupted
+    assert not [n for n in names if n.startswith(".") and n != ".maxpath-batch.json"], names
+    record = json.loads((out / ".maxpath-batch.json").read_text())
     from pxr import Usd
-    for n in names:
-        assert Usd.Stage.Open(str(out / n)).GetPrimAtPath("/World/Cessna_172")
+    recorded = 0
+    for i in range(8):
+        n = f"s{i:02d}.usdc"
+        data = (out / n).read_bytes()
+        if data == b"an older bake":
+            assert n not in record, n  # untouched, and not claimed
+            continue
+        assert n in record, n  # complete and recorded
+        recorded += 1
+        stage = Usd.Stage.Open(str(out / n))
+        assert stage.GetPrimAtPath("/World/Cessna_172"), n
+    assert recorded >= 1
+    r = subprocess.run(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert f"{8 - recorded} converted, {recorded} skipped" in r.stderr, r.stderr

@@ -25,6 +25,29 @@ def _decode(data: bytes) -> str:
                          "before maxpath_export.ms 2.0) must be exported again") from None
 
 
+# the first bytes of the files maxpath writes (and users mistake for scenes)
+_BAKED = ((b"#usda", "a USD text file"), (b"PXR-USDC", "a USD crate file"),
+          (b"PK\x03\x04", "a USD package or a zip"), (b"glTF", "a binary glTF file (.glb)"))
+_BAKED_EXT = {"usd": "a USD file", "usda": "a USD text file", "usdc": "a USD crate file",
+              "usdz": "a USD package", "gltf": "a glTF file", "glb": "a binary glTF file (.glb)"}
+
+
+def _not_a_scene(data: bytes, ext: str) -> None:
+    """A USD or glTF file given where a scene is expected: say what it is, not that its bytes are
+    not UTF-8."""
+    what = next((w for magic, w in _BAKED if data.startswith(magic)), None)
+    head = data[:4096]
+    text = data.lstrip(b"\xef\xbb\xbf \t\r\n")[:1]
+    if what is None and text not in (b"{", b"<"):  # not JSON or XML: the name says what it is
+        what = _BAKED_EXT.get(ext)
+    if what is None and ext not in ("json", "xml") and data.lstrip()[:1] == b"{" and b'"asset"' in head \
+            and b'"maxpath"' not in head:
+        what = "a glTF file"
+    if what is not None:
+        raise SceneError(f"this is {what}; scenes are .json or .xml exports of 3ds Max (to compare "
+                         "baked files, use maxpath diff)")
+
+
 def _kind(data: bytes, hint: str) -> str:
     if hint in ("json", "xml"):
         return hint
@@ -93,7 +116,12 @@ def load_scene(path: str, strict: bool = True, limits: Limits = Limits(),
     path = os.fspath(path)
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     ctx = BuildContext(strict=strict, limits=limits)
-    scene = loads_scene(_read(path, limits), ext, file=path, ctx=ctx)
+    data = _read(path, limits)
+    try:
+        _not_a_scene(data, ext)
+    except SceneError as e:
+        raise e.with_file(path) from None
+    scene = loads_scene(data, ext, file=path, ctx=ctx)
     if warnings is not None:
         warnings.extend(w.in_file(path) for w in ctx.warnings)
     return scene
@@ -106,6 +134,10 @@ def validate_file(path: str, strict: bool = True, limits: Limits = Limits()) -> 
     try:
         data = _read(path, limits)
         ext = os.path.splitext(path)[1].lower().lstrip(".")
+        try:
+            _not_a_scene(data, ext)
+        except SceneError as e:
+            raise e.with_file(path) from None
         loads_scene(data, ext, file=path, ctx=ctx)
     except Consequence:  # follows from problems recorded already
         return list(ctx.collect or [])
