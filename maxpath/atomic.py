@@ -45,6 +45,36 @@ def check_target(target: str, inputs: Sequence[str] = (), what: str = "the input
         raise OutputError(f"{target}: the output folder {folder} is not writable")
     if os.path.isdir(target_abs):
         raise OutputError(f"{target}: is a directory")
+    if os.path.exists(target_abs) and not os.path.isfile(target_abs):
+        raise OutputError(f"{target}: not a regular file (a device or a pipe): refusing to write there")
+
+
+def check_report(report: str, option: str, sources: Sequence[str], globs: Sequence[str],
+                 protected: Sequence[str] = (), creates: str = "") -> None:
+    """A report is refused before any work when it would replace a file the run reads (an input
+    scene, a self-test manifest, one of ``protected``: records, outputs), when a later run would
+    read it as a scene (it matches the scene patterns under a source folder), or when its folder
+    is missing or unwritable (``creates``: the folder the run makes, e.g. batch's output folder,
+    is judged by the folder it will be made in)."""
+    import fnmatch
+
+    from .scene_files import scene_files
+    reads = list(scene_files(sources, globs)) + list(protected)
+    rep = os.path.abspath(report)
+    folder = os.path.dirname(rep)
+    try:
+        if creates and folder == os.path.abspath(creates) and not os.path.exists(folder):
+            check_target(folder, reads, "an input of this run")
+        else:
+            check_target(report, reads, "an input of this run")
+    except OutputError as e:
+        raise OutputError(f"{option} {e}") from None
+    for src in sources:
+        folder = os.path.abspath(src)
+        if os.path.isdir(folder) and rep.startswith(folder + os.sep) and \
+                any(fnmatch.fnmatch(os.path.basename(rep), g) for g in globs):
+            raise OutputError(f"{option} {report}: inside the source folder {src} and named like a "
+                              "scene: the next run would read it as one; write it elsewhere")
 
 
 @contextlib.contextmanager

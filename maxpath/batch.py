@@ -11,6 +11,7 @@ import glob
 import hashlib
 import json
 import os
+import re
 import signal
 import threading
 import time
@@ -26,7 +27,7 @@ from .assets import AssetTarget, bake_onto_asset
 from .diagnostics import Diagnostic, in_file, selected
 from .pipeline import bake
 from .readers import load_scene
-from .scene_files import DEFAULT_GLOBS
+from .scene_files import DEFAULT_GLOBS, is_selftest_manifest
 
 
 
@@ -74,8 +75,8 @@ def find_jobs(sources: Sequence[str], out_dir: str, fmt: str,
             dirs[:] = sorted(d for d in dirs if os.path.abspath(os.path.join(root, d)) != out_abs
                              and not d.startswith("."))
             for name in sorted(names):
-                if any(fnmatch.fnmatch(name, g) for g in globs):
-                    path = os.path.join(root, name)
+                path = os.path.join(root, name)
+                if any(fnmatch.fnmatch(name, g) for g in globs) and not is_selftest_manifest(path):
                     found.append((path, os.path.relpath(path, src)))
     by_output: dict = {}
     for source, rel in found:
@@ -145,24 +146,126 @@ def asset_dependencies(mode: str, path: str) -> List[str]:
     return sorted(f for f in found if f != me)
 
 
-def read_manifest(out_dir: str) -> dict:
+# What a record keeps beside an output's fingerprint: the output's own digest (a truncated or
+# replaced output is not up to date) and where its source was (an output whose source is gone
+# is an orphan). Neither is part of the fingerprint: moving a library converts nothing again.
+OUTPUT_DIGEST, SOURCE_PATH = "output_sha256", "source_path"
+
+
+@dataclass(frozen=True)
+class Shard:
+    """``--shard K/N``: the K-th of N parallel tasks (1-based, as job arrays number them). Jobs
+    are dealt round-robin in the order of their output paths relative to the output folder, so a
+    shard's share depends only on the scene list, never on the machine or the run."""
+    index: int
+    count: int
+
+    @classmethod
+    def parse(cls, text: str) -> "Shard":
+        m = re.fullmatch(r"\s*(\d+)\s*/\s*(\d+)\s*", text)
+        if not m or not 1 <= int(m.group(1)) <= int(m.group(2)):
+            raise UsageError(f"--shard {text!r}: expected K/N with 1 <= K <= N, e.g. 3/8")
+        return cls(int(m.group(1)), int(m.group(2)))
+
+    def select(self, jobs: List[Job], out_dir: str) -> List[Job]:
+        ordered = sorted(jobs, key=lambda j: os.path.relpath(j.output, out_dir))
+        return [j for i, j in enumerate(ordered) if i % self.count == self.index - 1]
+
+    @property
+    def record_name(self) -> str:
+        return f".maxpath-batch.shard-{self.index}-of-{self.count}.json"
+
+    def as_dict(self) -> dict:
+        return {"index": self.index, "count": self.count}
+
+
+def record_path(out_dir: str, shard: Optional[Shard] = None) -> str:
+    """Each shard writes a record of its own (shards run at once into one folder)."""
+    return os.path.join(out_dir, shard.record_name if shard else MANIFEST)
+
+
+def _read_record(path: str) -> dict:
     try:
-        with open(os.path.join(out_dir, MANIFEST), encoding="utf-8") as fh:
+        with open(path, encoding="utf-8") as fh:
             data = json.load(fh)
-        return data if isinstance(data, dict) else {}
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return {}
+    return {k: v for k, v in data.items() if isinstance(v, dict)} if isinstance(data, dict) else {}
 
 
-def write_manifest(out_dir: str, manifest: dict) -> None:
-    write_bytes_atomic(os.path.join(out_dir, MANIFEST),
+def read_manifest(out_dir: str, shard: Optional[Shard] = None) -> dict:
+    """The record this run updates (the shard's own, or the folder's)."""
+    return _read_record(record_path(out_dir, shard))
+
+
+def read_all_records(out_dir: str) -> List[dict]:
+    """Every record in the folder (the plain one and the shards'): an output any of them
+    vouches for, unchanged since, is up to date, however the library was split last time."""
+    names = sorted(glob.glob(os.path.join(glob.escape(out_dir), ".maxpath-batch*.json")))
+    return [_read_record(p) for p in names]
+
+
+def write_manifest(out_dir: str, manifest: dict, shard: Optional[Shard] = None) -> None:
+    write_bytes_atomic(record_path(out_dir, shard),
                        (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode())
 
 
-def up_to_date(job: Job, manifest: dict, out_dir: str, print_: dict) -> bool:
-    """The output exists and was written from the same input, options, asset and version."""
+def _fingerprint_of(entry: dict) -> dict:
+    return {k: v for k, v in entry.items() if k not in (OUTPUT_DIGEST, SOURCE_PATH)}
+
+
+def up_to_date(job: Job, records: Sequence[dict], out_dir: str, print_: dict) -> bool:
+    """The output exists, is the very file a record wrote (its digest: a truncated or replaced
+    output is converted again), from the same input, options, asset and version."""
     key = os.path.relpath(job.output, out_dir)
-    return os.path.exists(job.output) and manifest.get(key) == print_
+    entries = [r[key] for r in records if key in r and _fingerprint_of(r[key]) == print_]
+    if not entries or not os.path.isfile(job.output):
+        return False
+    try:
+        digest = _digest(job.output)
+    except OSError:
+        return False
+    return any(e.get(OUTPUT_DIGEST) == digest for e in entries)
+
+
+def find_orphans(out_dir: str) -> List[Tuple[str, str]]:
+    """(output, its recorded source) for the recorded outputs still in the folder whose source
+    file is gone; sorted, each once."""
+    found = {}
+    for record in read_all_records(out_dir):
+        for key, entry in record.items():
+            source = entry.get(SOURCE_PATH)
+            output = os.path.join(out_dir, key)
+            if isinstance(source, str) and not os.path.exists(source) and os.path.isfile(output):
+                found[output] = source
+    return sorted(found.items())
+
+
+def prune(out_dir: str, orphans: Sequence[Tuple[str, str]]) -> List[str]:
+    """Remove the orphaned outputs (and their entries in every record); return those removed.
+    Only files a record says maxpath wrote are ever removed."""
+    removed = []
+    for output, _ in orphans:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(output)
+        removed.append(output)
+    gone = {os.path.relpath(o, out_dir) for o in removed}
+    for path in glob.glob(os.path.join(glob.escape(out_dir), ".maxpath-batch*.json")):
+        record = _read_record(path)
+        if gone & set(record):
+            kept = {k: v for k, v in record.items() if k not in gone}
+            write_bytes_atomic(path, (json.dumps(kept, indent=1, sort_keys=True) + "\n").encode())
+    folders = sorted({os.path.dirname(os.path.abspath(o)) for o in removed}, key=len, reverse=True)
+    top = os.path.abspath(out_dir)
+    for folder in folders:  # the folders left empty, up to (not including) the output folder
+        d = folder
+        while d != top and d.startswith(top + os.sep):
+            try:
+                os.rmdir(d)
+            except OSError:
+                break
+            d = os.path.dirname(d)
+    return removed
 
 
 def _make_folder(path: str) -> List[str]:
@@ -183,10 +286,13 @@ def _remove_empty(folders: List[str]) -> None:
 
 
 def run_job(job: Job, options, fmt: str, strict: bool, limits=None,
-            asset: Optional[Tuple[str, str]] = None, fail_on: Sequence[str] = ()) -> JobResult:
+            asset: Optional[Tuple[str, str]] = None, fail_on: Sequence[str] = (),
+            tidy: bool = True) -> JobResult:
     """Convert one scene (runs in a worker process); ``asset`` is ("over" or "onto", pattern).
     Every warning names the scene file. With ``fail_on`` (diagnostic codes, shell patterns:
-    ``*`` for every warning) a scene with such a warning fails before its output is written."""
+    ``*`` for every warning) a scene with such a warning fails before its output is written.
+    A failed job removes the folders it created (``tidy``), unless shards share the tree: another
+    task may be writing into them."""
     t0 = time.perf_counter()
     created: List[str] = []
     try:
@@ -211,14 +317,17 @@ def run_job(job: Job, options, fmt: str, strict: bool, limits=None,
                          warnings=[w.text(with_file=True) for w in every],
                          codes=[w.code for w in every], note=job.note)
     except MaxpathError as e:
-        _remove_empty(created)
+        if tidy:
+            _remove_empty(created)
         return JobResult(job.source, job.output, "failed", str(e), time.perf_counter() - t0, note=job.note)
     except OSError as e:
-        _remove_empty(created)
+        if tidy:
+            _remove_empty(created)
         return JobResult(job.source, job.output, "failed", f"{job.source}: {e.strerror or e}",
                          time.perf_counter() - t0, note=job.note)
     except Exception as e:  # a bug: reported for this file, the others go on
-        _remove_empty(created)
+        if tidy:
+            _remove_empty(created)
         return JobResult(job.source, job.output, "failed",
                          f"{job.source}: internal error: {type(e).__name__}: {e}",
                          time.perf_counter() - t0, note=job.note)
@@ -253,12 +362,14 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
               fail_fast: bool = False, strict: bool = True,
               on_result: Optional[Callable[[JobResult, int, int], None]] = None,
               limits=None, asset: Optional[Tuple[str, str]] = None, out_dir: str = ".",
-              fail_on: Sequence[str] = ()) -> List[JobResult]:
+              fail_on: Sequence[str] = (), shard: Optional[Shard] = None) -> List[JobResult]:
     """Convert the jobs (in a process pool); record what each output was made from in the
-    folder's manifest, so that a later run skips exactly the outputs that would not change."""
+    folder's record (the shard's own with ``shard``), so that a later run skips exactly the
+    outputs that would not change."""
     results: List[JobResult] = []
     todo: List[Job] = []
-    manifest = read_manifest(out_dir)
+    manifest = read_manifest(out_dir, shard)
+    records = read_all_records(out_dir)
     prints: Dict[str, Optional[dict]] = {}
     lock = threading.Lock()
 
@@ -274,15 +385,21 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
         except OSError:
             prints[j.output] = None  # unreadable: the job will say why
         printed = prints[j.output]
-        if not force and printed and up_to_date(j, manifest, out_dir, printed):
+        if not force and printed and up_to_date(j, records, out_dir, printed):
             done(JobResult(j.source, j.output, "skipped",
                            "up to date: same input, options, asset and maxpath version", note=j.note))
         else:
             todo.append(j)
 
     def record(r: JobResult):
-        if r.status == "converted" and prints.get(r.output):
-            manifest[os.path.relpath(r.output, out_dir)] = prints[r.output]
+        printed = prints.get(r.output)
+        if r.status == "converted" and printed:
+            try:
+                digest = _digest(r.output)
+            except OSError:
+                return  # gone already: nothing to vouch for
+            manifest[os.path.relpath(r.output, out_dir)] = {
+                **printed, OUTPUT_DIGEST: digest, SOURCE_PATH: os.path.abspath(r.source)}
 
     def not_tried(rest):
         for j in rest:
@@ -292,7 +409,7 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
     try:
         if workers == 1 or len(todo) <= 1:
             for i, j in enumerate(todo):
-                r = run_job(j, options, fmt, strict, limits, asset, fail_on)
+                r = run_job(j, options, fmt, strict, limits, asset, fail_on, shard is None)
                 record(r)
                 done(r)
                 if fail_fast and r.status == "failed":
@@ -301,7 +418,7 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
             return results
         before = {j.output: _identity(j.output) for j in todo}
         pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
-        futures = {pool.submit(run_job, j, options, fmt, strict, limits, asset, fail_on): j
+        futures = {pool.submit(run_job, j, options, fmt, strict, limits, asset, fail_on, shard is None): j
                    for j in todo}
         try:
             pending = set(futures)
@@ -351,7 +468,7 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
         return results
     finally:
         if any(r.status == "converted" for r in results):
-            write_manifest(out_dir, manifest)
+            write_manifest(out_dir, manifest, shard)
 
 
 def summary(results: List[JobResult]) -> Tuple[int, int, int, int]:
@@ -360,10 +477,98 @@ def summary(results: List[JobResult]) -> Tuple[int, int, int, int]:
     return count("converted"), count("skipped"), count("failed"), count("not tried")
 
 
-def write_report(path: str, results: List[JobResult]) -> None:
+def renamed_groups(results: List[JobResult], this_run_only: bool = True) -> List[dict]:
+    """The outputs that keep their input's extension, once per collision (its sources and
+    outputs together); by default only the collisions whose outputs were written this run."""
+    groups: Dict[str, dict] = {}
+    for r in results:
+        if not r.note or (this_run_only and r.status != "converted"):
+            continue
+        g = groups.setdefault(r.note, {"why": r.note, "sources": [], "outputs": []})
+        g["sources"].append(r.source)
+        g["outputs"].append(r.output)
+    return list(groups.values())
+
+
+REPORT_KEYS = ("converted", "skipped", "failed", "not_tried")
+
+
+def report_document(results: List[JobResult], shard: Optional[Shard] = None,
+                    orphans: Sequence[Tuple[str, str]] = (), pruned: Sequence[str] = ()) -> dict:
     c, s, f, n = summary(results)
-    doc = {"converted": c, "skipped": s, "failed": f, "not_tried": n,
-           "renamed": [{"source": r.source, "output": r.output, "why": r.note} for r in results if r.note],
-           "warnings": sum(len(r.warnings) for r in results),
-           "jobs": [asdict(r) for r in results]}
+    doc: Dict[str, object] = dict(zip(REPORT_KEYS, (c, s, f, n), strict=True))
+    doc.update({"renamed": renamed_groups(results),
+                "warnings": sum(len(r.warnings) for r in results),
+                "orphans": [{"output": o, "source": src} for o, src in orphans],
+                "pruned": list(pruned),
+                "jobs": [asdict(r) for r in results]})
+    if shard is not None:
+        doc["shard"] = shard.as_dict()
+    return doc
+
+
+def write_report(path: str, results: List[JobResult], shard: Optional[Shard] = None,
+                 orphans: Sequence[Tuple[str, str]] = (), pruned: Sequence[str] = ()) -> None:
+    doc = report_document(results, shard, orphans, pruned)
     write_bytes_atomic(path, (json.dumps(doc, indent=1) + "\n").encode())
+
+
+def merge_reports(docs: Sequence[Tuple[str, dict]]) -> dict:
+    """One report from the reports of a sharded batch (``maxpath batch-merge``): every shard
+    once, of one split, no output twice; the counts summed, the jobs in output order."""
+    if not docs:
+        raise UsageError("batch-merge: no reports given")
+    counts: set = set()
+    seen_shards: Dict[int, str] = {}
+    jobs: Dict[str, dict] = {}
+    orphans: Dict[str, str] = {}
+    pruned: List[str] = []
+    renamed: List[dict] = []
+    for path, doc in docs:
+        if not isinstance(doc, dict) or not isinstance(doc.get("jobs"), list):
+            raise UsageError(f"{path}: not a maxpath batch report (no \"jobs\" list)")
+        shard = doc.get("shard")
+        if isinstance(shard, dict):
+            k, n = shard.get("index"), shard.get("count")
+            if not (isinstance(k, int) and isinstance(n, int) and 1 <= k <= n):
+                raise UsageError(f"{path}: /shard: expected an index and a count with 1 <= index <= count")
+            if counts and n not in counts:
+                raise UsageError(f"{path}: shard {k}/{n}: the other reports come from a different "
+                                 f"split (N={min(counts)})")
+            counts.add(n)
+            if k in seen_shards:
+                raise UsageError(f"{path}: shard {k}/{n} is also {seen_shards[k]}")
+            seen_shards[k] = path
+        for job in doc["jobs"]:
+            out = job.get("output") if isinstance(job, dict) else None
+            if not isinstance(out, str) or job.get("status") not in ("converted", "skipped", "failed",
+                                                                      "not tried"):
+                raise UsageError(f"{path}: /jobs: expected objects with an output and a status")
+            if out in jobs:
+                raise UsageError(f"{path}: {out} is in two reports: were they made by one split?")
+            jobs[out] = job
+        for o in doc.get("orphans") or []:
+            if isinstance(o, dict) and isinstance(o.get("output"), str):
+                orphans[o["output"]] = str(o.get("source", ""))
+        pruned += [p for p in doc.get("pruned") or [] if isinstance(p, str) and p not in pruned]
+        renamed += [g for g in doc.get("renamed") or [] if isinstance(g, dict) and g not in renamed]
+    if counts:
+        n = counts.pop()
+        missing = [k for k in range(1, n + 1) if k not in seen_shards]
+        if missing:
+            raise UsageError(f"batch-merge: shard {', '.join(f'{k}/{n}' for k in missing)} missing: "
+                             f"its report was not given (or its task did not finish)")
+        if len(seen_shards) != len(docs):
+            raise UsageError("batch-merge: some reports are of a sharded batch, some are not")
+    ordered = [jobs[k] for k in sorted(jobs)]
+    status = [j["status"] for j in ordered]
+    doc_out: Dict[str, object] = {
+        "converted": status.count("converted"), "skipped": status.count("skipped"),
+        "failed": status.count("failed"), "not_tried": status.count("not tried"),
+        "renamed": renamed,
+        "warnings": sum(len(j.get("warnings") or []) for j in ordered),
+        "orphans": [{"output": o, "source": s} for o, s in sorted(orphans.items()) if o not in pruned],
+        "pruned": sorted(pruned),
+        "jobs": ordered,
+        "merged_from": [p for p, _ in docs]}
+    return doc_out

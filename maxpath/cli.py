@@ -21,6 +21,7 @@ from . import __version__
 from .errors import ExitCode, MaxpathError, UsageError
 from .formats import FAMILIES, FORMATS, format_for
 from .options import BakeOptions, FrameOptions, Limits, ReduceOptions
+from .text import plural
 
 # the comparison defaults, without importing numpy (a test holds them equal to comparison's)
 DEFAULT_POS_TOL = 1e-3
@@ -596,10 +597,12 @@ def verify(scenes, pos_tol, rot_tol_deg, report, as_json, lenient, quiet, verbos
         sc = load(scenes[0], lenient, limits)
         print_diff(run_verify(sc, pos_tol, rot_tol_deg), as_json)
         return
-    from .atomic import check_target, write_bytes_atomic
+    from .atomic import check_report, write_bytes_atomic
+    from .scene_files import DEFAULT_GLOBS, SELFTEST_MANIFEST
     from .verification import verify_paths  # lazy: numpy
     if report is not None:
-        check_target(report, [s for s in scenes if not os.path.isdir(s)])
+        manifests = [os.path.join(s, SELFTEST_MANIFEST) for s in scenes if os.path.isdir(s)]
+        check_report(report, "--report", scenes, DEFAULT_GLOBS, manifests)
     result = verify_paths(scenes, pos_tol, rot_tol_deg, lenient, limits)
     if report is not None:
         write_bytes_atomic(report, result.markdown().encode("utf-8"))
@@ -651,7 +654,7 @@ def validate(scenes, lenient, as_json, globs, quiet, verbose, **kw):
             if r["valid"]:
                 info(f"{r['file']}: valid")
         if bad:
-            info(f"{bad} of {len(results)} files have problems")
+            info(f"{bad} of {plural(len(results), 'file')} {'has' if bad == 1 else 'have'} problems")
     if bad:
         click.get_current_context().exit(ExitCode.USAGE)
 
@@ -662,8 +665,16 @@ def validate(scenes, lenient, as_json, globs, quiet, verbose, **kw):
 @click.argument("sources", nargs=-1, required=True, type=click.Path())
 @click.option("-o", "--output-dir", "out_dir", required=True, type=click.Path(file_okay=False),
               help="Folder for the outputs (relative folders are mirrored).")
-@click.option("--format", "fmt", required=True, type=click.Choice(FORMAT_NAMES))
+@click.option("--format", "fmt", required=True, type=click.Choice(FORMAT_NAMES),
+              help="The outputs' format (their extension).")
 @click.option("--jobs", type=click.IntRange(1), default=None, help="Worker processes (default: cores).")
+@click.option("--shard", metavar="K/N", default=None,
+              help="Convert only the K-th of N shares of the scene list (1-based; dealt in the "
+                   "order of the outputs' paths, the same on every machine), for N farm tasks "
+                   "writing one output tree; combine their reports with batch-merge.")
+@click.option("--prune", is_flag=True,
+              help="Remove the outputs this folder's records list whose source file is gone "
+                   "(without it they are only reported).")
 @click.option("--force", is_flag=True, help="Convert even the outputs that are up to date.")
 @click.option("--keep-going/--fail-fast", default=True, show_default=True,
               help="Go on after a failed scene, or stop at the first (the rest: not tried).")
@@ -678,7 +689,7 @@ def validate(scenes, lenient, as_json, globs, quiet, verbose, **kw):
 @bake_options
 @verbosity_options
 @click.pass_context
-def batch(ctx, sources, out_dir, fmt, jobs, force, keep_going, globs, report, over,
+def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, globs, report, over,
           onto, quiet, verbose, lenient, **kw):
     """Convert every scene under SOURCES (files or folders, recursively) into OUT_DIR.
 
@@ -698,15 +709,23 @@ def batch(ctx, sources, out_dir, fmt, jobs, force, keep_going, globs, report, ov
     fail_on = failing_codes(kw)
     options = make_bake_options(kw)
     _check_batch_options(fmt, options, asset, given)
-    found = b.find_jobs(sources, out_dir, fmt, globs or b.DEFAULT_GLOBS)
-    if not found:
+    split = b.Shard.parse(shard) if shard is not None else None
+    patterns = globs or b.DEFAULT_GLOBS
+    every_job = b.find_jobs(sources, out_dir, fmt, patterns)
+    if not every_job:
         raise UsageError(f"no scenes found under {', '.join(sources)}")
+    found = split.select(every_job, out_dir) if split else every_job
+    if report:
+        from .atomic import check_report
+        records = [b.record_path(out_dir, split), b.record_path(out_dir)]
+        check_report(report, "--report", sources, patterns, records + [j.output for j in every_job],
+                     creates=out_dir)
     os.makedirs(out_dir, exist_ok=True)
     verbosity = _settings().verbosity
     tty = sys.stderr.isatty() and verbosity >= 0
 
     def line(r):
-        extra = f" ({len(r.warnings)} warning{'s' if len(r.warnings) != 1 else ''})" if r.warnings else ""
+        extra = f" ({plural(len(r.warnings), 'warning')})" if r.warnings else ""
         if r.status == "failed":
             return f"failed: {r.message}"
         return f"{r.status}{extra}: {r.source} -> {r.output}"
@@ -733,7 +752,7 @@ def batch(ctx, sources, out_dir, fmt, jobs, force, keep_going, globs, report, ov
         if bar is not None:
             bar.__enter__()
         results = b.convert_all(found, options, fmt, jobs or 0, force, not keep_going,
-                                not lenient, progress, limits, asset, out_dir, fail_on)
+                                not lenient, progress, limits, asset, out_dir, fail_on, split)
     except KeyboardInterrupt:
         click.echo("\nmaxpath: interrupted: finished outputs are complete, the others were not written",
                    err=True)
@@ -741,22 +760,65 @@ def batch(ctx, sources, out_dir, fmt, jobs, force, keep_going, globs, report, ov
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
+    orphans = b.find_orphans(out_dir)
+    pruned = b.prune(out_dir, orphans) if prune else []
     if report:
-        b.write_report(report, results)
+        b.write_report(report, results, split, [o for o in orphans if o[0] not in pruned], pruned)
     c, s, f, n = b.summary(results)
     if verbosity >= 0:
         if bar is not None:
             for r in results:
                 show(r)
-        renamed = [r for r in results if r.note]
-        for r in renamed:
-            click.echo(f"renamed: {r.output}: {r.note}", err=True)
+        renamed = b.renamed_groups(results)
+        for g in renamed:  # only the collisions whose outputs this run wrote, once each
+            click.echo(f"renamed: {', '.join(g['outputs'])}: {g['why']}", err=True)
+        for output, source in orphans:
+            verb = "removed" if output in pruned else "orphaned"
+            click.echo(f"{verb}: {output}: its source {source} is gone"
+                       + ("" if prune else " (--prune removes it)"), err=True)
         warned = sum(len(r.warnings) for r in results)
         tail = f", {n} not tried" if n else ""
+        kept = sum(len(g["outputs"]) for g in renamed)
         click.echo(f"{c} converted, {s} skipped, {f} failed{tail}"
-                   + (f"; {warned} warnings (-v lists them)" if warned and verbosity < 1 else "")
-                   + (f"; {len(renamed)} outputs keep their input's extension" if renamed else ""), err=True)
+                   + (f" (shard {split.index}/{split.count} of {len(every_job)} scenes)"
+                      if split else "")
+                   + (f"; {plural(warned, 'warning')} (-v lists them)" if warned and verbosity < 1 else "")
+                   + (f"; {plural(len(orphans) - len(pruned), 'orphaned output')}"
+                      if len(orphans) > len(pruned) else "")
+                   + (f"; {plural(len(pruned), 'orphaned output')} removed" if pruned else "")
+                   + (f"; {plural(kept, 'output')} keep their input's extension" if kept else ""), err=True)
     click.get_current_context().exit(ExitCode.DIFFERENT if f or n else ExitCode.OK)
+
+
+@main.command("batch-merge")
+@click.argument("reports", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              help="The combined report (JSON).")
+@verbosity_options
+def batch_merge(reports, output, quiet, verbose, **_limits):
+    """Combine the --report files of a sharded batch (batch --shard K/N) into one report.
+
+    Every shard of the split must be there, once, and no output in two reports. Exit 0 when
+    every scene converted or was up to date, 1 when any failed or was not tried, 2 when the
+    reports do not make one batch."""
+    _apply_verbosity(quiet, verbose)
+    from .atomic import check_target, write_bytes_atomic
+    from .batch import merge_reports
+    check_target(output, reports, "one of the reports")
+    docs = []
+    for path in reports:
+        try:
+            with open(path, encoding="utf-8") as fh:
+                docs.append((path, json.load(fh)))
+        except (ValueError, RecursionError, UnicodeDecodeError) as e:
+            raise UsageError(f"{path}: not a JSON report ({str(e).splitlines()[0][:200]})") from None
+    merged = merge_reports(docs)
+    write_bytes_atomic(output, (json.dumps(merged, indent=1) + "\n").encode())
+    bad = merged["failed"] + merged["not_tried"]
+    info(f"{merged['converted']} converted, {merged['skipped']} skipped, {merged['failed']} failed"
+         + (f", {merged['not_tried']} not tried" if merged["not_tried"] else "")
+         + f" in {plural(len(reports), 'report')} -> {output}")
+    click.get_current_context().exit(ExitCode.DIFFERENT if bad else ExitCode.OK)
 
 
 def _check_batch_options(fmt: str, options, asset, given) -> None:

@@ -389,12 +389,11 @@ class BakeReport:
 
     def summary(self) -> str:
         """'3 objects and 5 computed nodes x 101 samples', with the right plurals."""
-        def count(n, word):
-            return f"{n} {word}{'s' if n != 1 else ''}"
-        what = count(self.objects, "object")
+        from .text import plural
+        what = plural(self.objects, "object")
         if self.nodes:
-            what += f" and {count(self.nodes, 'computed node')}"
-        return f"{what} x {count(self.samples, 'sample')}"
+            what += f" and {plural(self.nodes, 'computed node')}"
+        return f"{what} x {plural(self.samples, 'sample')}"
 
 
 # a bake of at least this many samples evaluates in a worker process while a streaming writer

@@ -6,7 +6,7 @@ Matplotlib is an optional extra (``pip install -e '.[preview]'`` from a clone).
 from __future__ import annotations
 
 import os
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -75,8 +75,10 @@ def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
     extent = np.ptp(np.concatenate(allp), axis=0).max() or 1.0
     arrow = 0.06 * extent
     every = axes_every or max(1, len(frames) // 16)
-    ticks = max(1, len(frames) // 10)  # frame ticks along each trajectory, ten or so
+    ticks = every  # the frame ticks where the axes are drawn: one spacing, said once
+    pending: List[tuple] = []
     for ax, i, j, title in views:
+        labels: List[tuple] = []  # (position, text, color, offset): placed once the view is fitted
         for n, p in enumerate(paths):
             pts = p.polyline
             # the path on top of the trajectory, thin and dashed, so that both stay visible
@@ -90,9 +92,8 @@ def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
             tick = np.arange(0, len(frames), ticks)
             ax.plot(m.positions[tick, i], m.positions[tick, j], "|", color=color, ms=7, zorder=3,
                     label=f"{name}: every {ticks} frames" if len(tick) > 1 else None)
-            for f in tick[1:-1:2]:
-                ax.annotate(_frame_label(frames[f]), m.positions[f, [i, j]], fontsize=6, color=color,
-                            xytext=(3, 3), textcoords="offset points")
+            labels += [(m.positions[f, [i, j]], _frame_label(frames[f]), color, (3, 3))
+                       for f in tick[1:-1]]
             mid = len(frames) // 2
             if len(frames) > 2:  # the direction of motion, halfway
                 a = m.positions[max(mid - 1, 0), [i, j]]
@@ -101,10 +102,9 @@ def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
                     ax.annotate("", b, a, zorder=5,
                                 arrowprops={"arrowstyle": "-|>", "color": color, "lw": 1.5,
                                             "mutation_scale": 16})
-            ax.annotate(f"start ({_frame_label(frames[0])})", m.positions[0, [i, j]], fontsize=7,
-                        color=color, xytext=(5, -10), textcoords="offset points")
-            ax.annotate(f"end ({_frame_label(frames[-1])})", m.positions[-1, [i, j]], fontsize=7,
-                        color=color, xytext=(5, 5), textcoords="offset points")
+            # start and end first: they win over the frame numbers near them
+            labels[:0] = [(m.positions[0, [i, j]], f"start ({_frame_label(frames[0])})", color, (5, -10)),
+                          (m.positions[-1, [i, j]], f"end ({_frame_label(frames[-1])})", color, (5, 5))]
             camera = _entity(scene, name).camera is not None
             for target in aims.get(name, ()):  # a look-at: a line to its target, now and then
                 if target not in motions:
@@ -128,6 +128,7 @@ def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
             ax.plot(*m.positions[-1, [i, j]], "s", color=color, ms=5, zorder=5)
         ax.set_title(title)
         _fit(ax, np.concatenate(allp)[:, [i, j]])
+        pending.append((ax, labels))
         ax.grid(alpha=0.3)
     top.legend(loc="best", fontsize=8)
     tb = Timebase.of(scene)
@@ -155,9 +156,30 @@ def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
     fig.suptitle(f"{src}: axes every {every} frames (X red, Y green, Z blue"
                  + ("; camera view direction amber" if cams else "") + ")")
     fig.tight_layout()
+    for ax, labels in pending:  # in the final layout, where their sizes on the page are known
+        _place_labels(fig, ax, labels)
     with atomic_outputs(output) as (tmp,):
         fig.savefig(tmp, format=ext[1:])
     plt.close(fig)
+
+
+def _place_labels(fig, ax, labels) -> List[str]:
+    """Annotate the labels that do not overlap one already placed (in display space, where
+    text has its size); the rest are left out. Returns the texts placed."""
+    placed: List[tuple] = []
+    shown = []
+    scale = fig.dpi / 72.0  # points -> pixels
+    for pos, text, color, (dx, dy) in labels:
+        size = 7 if text.startswith(("start", "end")) else 6
+        x, y = ax.transData.transform(pos)
+        x0, y0 = x + dx * scale, y + dy * scale
+        box = (x0, y0, x0 + 0.62 * size * scale * len(text), y0 + 1.2 * size * scale)
+        if any(box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3] for b in placed):
+            continue
+        placed.append(box)
+        shown.append(text)
+        ax.annotate(text, pos, fontsize=size, color=color, xytext=(dx, dy), textcoords="offset points")
+    return shown
 
 
 def _entity(scene, name):

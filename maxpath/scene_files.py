@@ -3,10 +3,27 @@
 from __future__ import annotations
 
 import fnmatch
+import json
 import os
 from typing import List, Sequence
 
 DEFAULT_GLOBS = ("*.json", "*.xml")
+SELFTEST_MANIFEST = "selftest.json"  # written by exporters/3dsmax/tests/maxpath_selftest.ms
+
+
+def is_selftest_manifest(path: str) -> bool:
+    """A self-test folder's manifest (what each case probes) is read by verify, never as a
+    scene: batch and validate pass over it."""
+    if os.path.basename(path) != SELFTEST_MANIFEST:
+        return False
+    try:
+        if os.path.getsize(path) > 16 << 20:
+            return False
+        with open(path, encoding="utf-8") as fh:
+            doc = json.load(fh)
+    except (OSError, ValueError, RecursionError):
+        return False
+    return isinstance(doc, dict) and "maxpath_selftest" in doc and "maxpath" not in doc
 
 
 def scene_files(sources: Sequence[str], globs: Sequence[str] = DEFAULT_GLOBS) -> List[str]:
@@ -18,5 +35,7 @@ def scene_files(sources: Sequence[str], globs: Sequence[str] = DEFAULT_GLOBS) ->
             continue
         for root, dirs, names in os.walk(src):
             dirs[:] = sorted(d for d in dirs if not d.startswith("."))
-            out += [os.path.join(root, n) for n in sorted(names) if any(fnmatch.fnmatch(n, g) for g in globs)]
+            out += [p for p in (os.path.join(root, n) for n in sorted(names)
+                                if any(fnmatch.fnmatch(n, g) for g in globs))
+                    if not is_selftest_manifest(p)]
     return out

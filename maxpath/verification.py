@@ -17,6 +17,7 @@ from .model import Node, Scene
 from .timebase import Timebase
 from .rotations import split_rows
 from .tracks import Track, TrackSet, from_evaluation
+from .scene_files import SELFTEST_MANIFEST
 
 # 3ds Max computes and stores transforms in float32: 24-bit mantissas. A position of magnitude P
 # is known to about P * 6e-8 per operation; a chain of some tens of float32 operations (spline
@@ -62,8 +63,6 @@ def verify(scene: Scene, pos_tol: Optional[float] = None,
 
 
 # --- many scenes: a folder of exports, the exporter's self-test -------------------------------
-
-SELFTEST_MANIFEST = "selftest.json"  # written by exporters/3dsmax/tests/maxpath_selftest.ms
 
 # What each self-test case probes (its "probes"): the exporter's assumptions that only 3ds Max
 # can settle (docs/exporter.md, "Unverified"), then the evaluation law the case exercises.

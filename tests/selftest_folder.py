@@ -179,7 +179,9 @@ def wrong_base_position(tree):
     return tree
 
 
-def build(folder, mistake=None, untouched=None, absent=(), garbage=(), refusal=True):
+def build(folder, mistake=None, untouched=None, absent=(), garbage=(), refusal=True,
+          application="3ds Max 2025 (release 27000)", indent=None,
+          measured=(("getInheritanceFlags: a set bit means", "inherited"),)):
     """Write the folder; ``mistake(tree)`` edits the exported data after the reference is
     taken; ``untouched`` maps cases to a False scene_untouched; ``absent`` cases write no file;
     ``garbage`` cases write an unreadable file."""
@@ -195,7 +197,7 @@ def build(folder, mistake=None, untouched=None, absent=(), garbage=(), refusal=T
                 fh.write(b"{\"maxpath\": 1, \"objects\": [")
         elif name not in absent:
             with open(os.path.join(folder, file), "w", encoding="utf-8") as fh:
-                json.dump(exported, fh, ensure_ascii=False)
+                json.dump(exported, fh, ensure_ascii=False, indent=indent)
         manifest.append({"case": name, "file": file, "probes": probes, "exported": name not in absent,
                          "scene_untouched": (untouched or {}).get(name, True)})
     names = [name for name, _, _ in cases()]
@@ -205,7 +207,6 @@ def build(folder, mistake=None, untouched=None, absent=(), garbage=(), refusal=T
                          "refused_as_expected": True})
         names.append("nurbs_path_refused")
     with open(os.path.join(folder, "selftest.json"), "w", encoding="utf-8") as fh:
-        json.dump({"maxpath_selftest": 2, "application": "3ds Max 2025 (release 27000)", "fps": 30,
-                   "measured": {"getInheritanceFlags: a set bit means": "inherited"},
-                   "cases": manifest}, fh)
+        json.dump({"maxpath_selftest": 2, "application": application, "fps": 30,
+                   "measured": dict(measured), "cases": manifest}, fh, indent=indent)
     return names

@@ -7,6 +7,8 @@ import json
 import os
 import shutil
 
+import pytest
+
 from click.testing import CliRunner
 
 from maxpath.cli import main
@@ -29,8 +31,12 @@ def test_the_readme_batch_over_the_samples_runs(tmp_path):
     assert "quickstart.usdc" in names  # no collision: the plain name
     assert "renamed:" in r.stderr and "keep their input's extension" in r.stderr
     doc = json.loads((out / "report.json").read_text())
-    assert {os.path.basename(x["output"]) for x in doc["renamed"]} >= {"aircraft_circuit.json.usdc",
-                                                                       "aircraft_circuit.xml.usdc"}
+    pairs = [{os.path.basename(o) for o in g["outputs"]} for g in doc["renamed"]]
+    assert {"aircraft_circuit.json.usdc", "aircraft_circuit.xml.usdc"} in pairs  # once per pair
+    assert all(len(g["outputs"]) == len(set(g["outputs"])) >= 2 for g in doc["renamed"])
+    r = run("batch", SAMPLES, "-o", out, "--format", "usdc", "--jobs", 2, "--report", out / "again.json")
+    assert r.exit_code == 0 and "renamed:" not in r.stderr, r.stderr  # nothing renamed this run
+    assert json.loads((out / "again.json").read_text())["renamed"] == []
 
 
 def test_files_given_directly_mirror_their_common_folder(tmp_path):
@@ -72,7 +78,7 @@ def test_warnings_are_visible_and_can_fail_the_scene(tmp_path):
     _warned_scene(src)
     r = run("batch", src, "-o", tmp_path / "o", "--format", "glb")
     assert r.exit_code == 0
-    assert "converted (1 warning)" in r.stderr and "1 warnings (-v lists them)" in r.stderr
+    assert "converted (1 warning)" in r.stderr and "; 1 warning (-v lists them)" in r.stderr
     r = run("batch", src, "-o", tmp_path / "o2", "--format", "glb", "-v")
     assert f"warning: {src / 'warned.json'}: Box001: every path weight is 0" in r.stderr
     r = run("batch", src, "-o", tmp_path / "o3", "--format", "glb", "--warnings-as-errors")
@@ -95,3 +101,143 @@ def test_fail_fast_counts_what_it_never_tried_and_failures_leave_no_folders(tmp_
 def test_exit_codes_are_documented():
     text = " ".join(run("batch", "--help").stdout.split())
     assert "Exit 0 when every scene converted" in text and "1 when any failed" in text
+
+
+# --- a farm: --shard K/N and batch-merge --------------------------------------------------------
+
+def _library(folder, n=7):
+    for i in range(n):
+        sub = folder / ("x" if i % 2 else "y")
+        sub.mkdir(parents=True, exist_ok=True)
+        shutil.copy(QUICK, sub / f"shot{i:02d}.json")
+
+
+def _converted(report):
+    return {j["output"] for j in json.loads(report.read_text())["jobs"] if j["status"] == "converted"}
+
+
+def test_shards_split_the_library_once_and_merge_into_one_report(tmp_path):
+    src, out, reports = tmp_path / "lib", tmp_path / "baked", tmp_path / "reports"
+    _library(src)
+    reports.mkdir()
+    shares = []
+    for k in (1, 2, 3):
+        r = run("batch", src, "-o", out, "--format", "usda", "--shard", f"{k}/3",
+                "--report", reports / f"shard-{k}.json")
+        assert r.exit_code == 0, r.output
+        assert f"(shard {k}/3 of 7 scenes)" in r.stderr
+        shares.append(_converted(reports / f"shard-{k}.json"))
+    assert [len(s) for s in shares] == [3, 2, 2]  # dealt round-robin in output order
+    assert not (shares[0] & shares[1]) and not (shares[1] & shares[2]) and not (shares[0] & shares[2])
+    every = sorted(str(p.relative_to(out)) for p in out.rglob("*.usda"))
+    assert len(every) == 7 and sorted(os.path.relpath(o, out) for s in shares for o in s) == every
+    # the same split on a second run: each shard finds its own outputs up to date
+    r = run("batch", src, "-o", out, "--format", "usda", "--shard", "2/3", "--report", reports / "again.json")
+    assert "0 converted, 2 skipped" in r.stderr
+    assert {j["output"] for j in json.loads((reports / "again.json").read_text())["jobs"]} == shares[1]
+    # an unsplit run, or another split, trusts the shards' records
+    assert "0 converted, 7 skipped" in run("batch", src, "-o", out, "--format", "usda").stderr
+    assert "0 converted, 4 skipped" in run("batch", src, "-o", out, "--format", "usda", "--shard", "1/2").stderr
+    r = run("batch-merge", *(reports / f"shard-{k}.json" for k in (1, 2, 3)), "-o", reports / "all.json")
+    assert r.exit_code == 0, r.output
+    merged = json.loads((reports / "all.json").read_text())
+    assert (merged["converted"], merged["failed"], len(merged["jobs"])) == (7, 0, 7)
+    assert [j["output"] for j in merged["jobs"]] == sorted(j["output"] for j in merged["jobs"])
+
+
+def test_batch_merge_refuses_what_is_not_one_batch(tmp_path):
+    src, out = tmp_path / "lib", tmp_path / "baked"
+    _library(src, 4)
+    for k in (1, 2):
+        run("batch", src, "-o", out, "--format", "usda", "--shard", f"{k}/2", "--report", tmp_path / f"{k}.json")
+    run("batch", src, "-o", tmp_path / "b3", "--format", "usda", "--shard", "1/3", "--report", tmp_path / "t.json")
+    for args, expected in [((tmp_path / "1.json",), "shard 2/2 missing"),
+                           ((tmp_path / "1.json", tmp_path / "1.json"), "shard 1/2 is also"),
+                           ((tmp_path / "1.json", tmp_path / "2.json", tmp_path / "t.json"), "a different split")]:
+        r = run("batch-merge", *args, "-o", tmp_path / "m.json")
+        assert r.exit_code == 2 and expected in r.stderr, r.stderr
+        assert not (tmp_path / "m.json").exists()
+    r = run("batch-merge", tmp_path / "1.json", tmp_path / "2.json", "-o", tmp_path / "1.json")
+    assert r.exit_code == 2 and "refusing to overwrite one of the reports" in r.stderr
+
+
+@pytest.mark.parametrize("shard", ["0/3", "4/3", "3", "a/b", "1/0"])
+def test_a_bad_shard_is_a_usage_error(tmp_path, shard):
+    _library(tmp_path / "lib", 1)
+    r = run("batch", tmp_path / "lib", "-o", tmp_path / "o", "--format", "usda", "--shard", shard)
+    assert r.exit_code == 2 and "--shard" in r.stderr and "K/N" in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_shards_running_at_once_write_one_tree(tmp_path):
+    """Two farm tasks at the same time, as separate processes, into one output folder."""
+    import subprocess
+    import sys
+    src, out = tmp_path / "lib", tmp_path / "baked"
+    _library(src, 6)
+    procs = [subprocess.Popen([sys.executable, "-m", "maxpath.cli", "batch", str(src), "-o", str(out),
+                               "--format", "usdc", "--shard", f"{k}/2", "--jobs", "1"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for k in (1, 2)]
+    for p in procs:
+        _, err = p.communicate(timeout=300)
+        assert p.returncode == 0, err
+        assert "3 converted" in err
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [
+        ".maxpath-batch.shard-1-of-2.json", ".maxpath-batch.shard-2-of-2.json"]
+    assert "0 converted, 6 skipped" in run("batch", src, "-o", out, "--format", "usdc").stderr
+
+
+# --- housekeeping ---------------------------------------------------------------------------------
+
+def test_a_truncated_or_replaced_output_is_not_up_to_date(tmp_path):
+    src, out = tmp_path / "lib", tmp_path / "baked"
+    _library(src, 3)
+    assert "3 converted" in run("batch", src, "-o", out, "--format", "glb").stderr
+    first = out / "y" / "shot00.glb"
+    data = first.read_bytes()
+    first.write_bytes(data[: len(data) // 2])                 # truncated
+    (out / "x" / "shot01.glb").write_bytes(b"junk")           # replaced
+    r = run("batch", src, "-o", out, "--format", "glb")
+    assert "2 converted, 1 skipped" in r.stderr, r.stderr
+    assert first.read_bytes() == data
+
+
+def test_outputs_whose_source_is_gone_are_reported_and_pruned_on_request(tmp_path):
+    src, out = tmp_path / "lib", tmp_path / "baked"
+    _library(src, 3)
+    (out / "x").mkdir(parents=True)
+    (out / "x" / "mine.usda").write_text("#usda 1.0\n")  # not maxpath's: never touched
+    run("batch", src, "-o", out, "--format", "usda")
+    os.remove(src / "x" / "shot01.json")
+    r = run("batch", src, "-o", out, "--format", "usda", "--report", tmp_path / "r.json")
+    assert r.exit_code == 0
+    assert f"orphaned: {out / 'x' / 'shot01.usda'}: its source" in r.stderr and "--prune" in r.stderr
+    assert json.loads((tmp_path / "r.json").read_text())["orphans"][0]["output"] == str(out / "x" / "shot01.usda")
+    assert (out / "x" / "shot01.usda").exists()
+    r = run("batch", src, "-o", out, "--format", "usda", "--prune")
+    assert "removed: " in r.stderr and "1 orphaned output removed" in r.stderr
+    assert not (out / "x" / "shot01.usda").exists() and (out / "x" / "mine.usda").exists()
+    assert "shot01.usda" not in (out / ".maxpath-batch.json").read_text()
+    r = run("batch", src, "-o", out, "--format", "usda", "--prune")
+    assert "orphaned" not in r.stderr and "removed" not in r.stderr
+
+
+@pytest.mark.parametrize("where, expected", [
+    ("missing/r.json", "does not exist"),
+    ("lib/y/shot00.json", "refusing to overwrite an input"),
+    ("lib/report.json", "the next run would read it as one"),
+    ("baked/.maxpath-batch.json", "refusing to overwrite an input"),
+    ("baked/y/shot00.usda", "refusing to overwrite an input"),
+    ("/dev/null", "not a regular file"),
+])
+def test_a_report_that_cannot_be_written_safely_fails_before_any_conversion(tmp_path, where, expected):
+    src, out = tmp_path / "lib", tmp_path / "baked"
+    _library(src, 2)
+    if "baked" in where:
+        run("batch", src, "-o", out, "--format", "usda")
+    before = {p: p.stat().st_mtime_ns for p in tmp_path.rglob("*") if p.is_file()}
+    target = where if where.startswith("/") else tmp_path / where
+    r = run("batch", src, "-o", out, "--format", "usda", "--force", "--report", target)
+    assert r.exit_code == 2 and expected in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert {p: p.stat().st_mtime_ns for p in tmp_path.rglob("*") if p.is_file()} == before

@@ -252,7 +252,7 @@ def test_the_report_never_overwrites_a_scene(tmp_path):
     target = tmp_path / "st" / "line_linear.json"
     before = target.read_bytes()
     r = run("verify", str(target), "--report", str(target))
-    assert r.exit_code == 2 and "refusing to overwrite the input scene" in r.output
+    assert r.exit_code == 2 and "refusing to overwrite an input" in r.output
     assert target.read_bytes() == before
 
 
@@ -263,3 +263,21 @@ def test_info_shows_the_exporters_own_warnings():
     i = lines.index("the exporter's warnings (1):")
     assert lines[i + 1].strip() == "Box001: path 2 has been deleted: left out"
     assert not any(line.startswith("source:") and "warnings" in line for line in lines)
+
+
+def test_the_sample_selftest_folder_verifies_as_the_docs_say(tmp_path):
+    """samples/selftest (tools/make_samples.py) holds every case the self-test builds; verify
+    passes it with a report, and batch and validate pass over its manifest."""
+    folder = os.path.join(ROOT, "samples", "selftest")
+    shipped = json.load(open(os.path.join(folder, "selftest.json"), encoding="utf-8"))
+    assert [c["case"] for c in shipped["cases"]] == [n for n, _, _ in selftest_folder.cases()] + [
+        "nurbs_path_refused"]
+    assert "without 3ds Max" in shipped["application"]
+    r = CliRunner().invoke(main, ["verify", folder, "--report", str(tmp_path / "r.md")])
+    assert r.exit_code == 0, r.output
+    assert f"{len(shipped['cases'])} passed, 0 failed" in r.stdout
+    assert (tmp_path / "r.md").exists()
+    r = CliRunner().invoke(main, ["validate", folder])
+    assert r.exit_code == 0 and "selftest.json" not in r.stderr, r.stderr
+    r = CliRunner().invoke(main, ["verify", folder, "--report", os.path.join(folder, "selftest.json")])
+    assert r.exit_code == 2 and "refusing to overwrite" in r.stderr

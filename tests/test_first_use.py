@@ -72,5 +72,5 @@ def test_preview_shows_direction_start_end_ticks_and_keys(tmp_path):
     r = run("preview", os.path.join(ROOT, "samples", "aircraft_circuit.json"), "-o", out)
     assert r.exit_code == 0, r.output
     svg = out.read_text()
-    for text in ("start (0)", "end (480)", "percent keys", "every 48 frames"):
+    for text in ("start (0)", "end (480)", "percent keys", "axes every 30 frames", "Cessna_172: every 30 frames"):
         assert text in svg, text

@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+import maxpath
 from maxpath.cli import main
 
 ROOT = os.path.dirname(os.path.dirname(__file__))
+SAMPLES = os.path.join(ROOT, "samples")
 
 
 def colour_pixels(png, hex_colour, tol=0.08):
@@ -60,3 +62,49 @@ def test_a_camera_shows_its_view_direction(tmp_path):
     assert r.exit_code == 0, r.output
     text = out.read_text()
     assert "camera view direction amber" in text and "#e6a800" in text.lower()
+
+
+def test_frame_labels_never_overlap(tmp_path):
+    """Labels placed by the preview keep clear of each other as the renderer draws them."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from maxpath.preview import _place_labels
+    fig, ax = plt.subplots(figsize=(4, 3), dpi=110)
+    t = np.linspace(0, 2 * np.pi, 400)
+    pts = np.stack([np.cos(t), np.sin(t)], axis=1)
+    ax.plot(pts[:, 0], pts[:, 1])
+    ax.set_xlim(-1.5, 1.5)
+    ax.set_ylim(-1.5, 1.5)
+    fig.tight_layout()
+    labels = [(pts[0], "start (0)", "k", (5, -10)), (pts[-1], "end (399)", "k", (5, 5))]
+    labels += [(p, str(k), "k", (3, 3)) for k, p in enumerate(pts) if k % 3 == 0]
+    shown = _place_labels(fig, ax, labels)
+    assert "start (0)" in shown and "end (399)" in shown and 10 < len(shown) < len(labels)
+    fig.canvas.draw()
+    boxes = [a.get_window_extent() for a in ax.texts]
+    assert len(boxes) == len(shown)
+    for n, a in enumerate(boxes):
+        for b in boxes[n + 1:]:
+            assert not a.overlaps(b), (a, b)
+    plt.close(fig)
+
+
+def test_the_title_and_the_legend_give_one_spacing(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+    seen = {}
+    real_close = plt.close
+
+    def keep(fig):
+        seen["fig"] = fig
+    monkeypatch.setattr(plt, "close", keep)
+    scene = maxpath.load_scene(os.path.join(SAMPLES, "aircraft_circuit.json"))
+    from maxpath.preview import render_preview
+    render_preview(scene, str(tmp_path / "p.png"), axes_every=20)
+    fig = seen["fig"]
+    assert "axes every 20 frames" in fig._suptitle.get_text()
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any(t.endswith(": every 20 frames") for t in legend), legend
+    assert not [t for t in legend if "every" in t and not t.endswith("every 20 frames")]
+    real_close(fig)

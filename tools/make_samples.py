@@ -428,7 +428,18 @@ def main():
         if name in ("patrol_line_segments", "aircraft_circuit", "vehicle_on_rig", "car_with_wheels"):
             with open(os.path.join(out, f"{name}.xml"), "w") as fh:
                 fh.write(render(scene))
-    print("wrote", ", ".join(SAMPLES))
+    import selftest_folder
+    folder = os.path.join(out, "selftest")
+    for old in os.listdir(folder) if os.path.isdir(folder) else []:
+        os.remove(os.path.join(folder, old))
+    selftest_folder.build(folder, indent=1, application=SELFTEST_APPLICATION, measured=())
+    print("wrote", ", ".join(SAMPLES), "and selftest/")
+
+
+# The sample self-test folder is made here, not in 3ds Max: its reference blocks are maxpath's
+# own evaluation in float32, its manifest says so where verify prints the application, and it
+# claims no measurement made in 3ds Max.
+SELFTEST_APPLICATION = "a maxpath sample made without 3ds Max (references: maxpath's evaluation in float32)"
 
 
 if __name__ == "__main__":
