@@ -40,7 +40,7 @@ def _settled(s: np.ndarray) -> np.ndarray:
     the noise of 1, so that no writer authors a scale that is not there."""
     first = s[0]
     if not np.all(np.abs(s - first) <= SCALE_NOISE * np.maximum(np.abs(first), 1e-300)):
-        return s
+        return np.where(np.abs(s - 1.0) <= SCALE_NOISE, 1.0, s)  # per sample, per axis
     return np.where(np.abs(first - 1.0) <= SCALE_NOISE, 1.0, first)
 
 

@@ -38,6 +38,16 @@ def frame_range(start: float, end: float, step: float = 1.0) -> np.ndarray:
     return start + step * np.arange(count, dtype=np.float64)
 
 
+def tidy_times(values: np.ndarray) -> np.ndarray:
+    """Times as they are meant: a value a few ulps from a short decimal (2.4000000000000004,
+    from 3 x 0.8) is that decimal (the nearest double to 2.4); genuine fractions (1/3 of a
+    frame) are left exactly as computed. Written time codes and key times go through here."""
+    v = np.asarray(values, dtype=np.float64)
+    small = np.abs(v) < 1e6  # below it, v x 1e9 is an exact integer count of nanoframes
+    r = np.where(small, np.round(np.where(small, v, 0.0), 9), v)
+    return np.where(np.abs(v - r) <= 4 * np.spacing(np.abs(v)), r, v)
+
+
 def scene_frames(scene: Scene) -> np.ndarray:
     """The default baked frames: time.start .. time.end inclusive, step 1 frame (section 1)."""
     return frame_range(*scene_range(scene), 1.0)
@@ -92,7 +102,7 @@ def output_timeline(scene: Scene, options: FrameOptions = FrameOptions(),
         out_fps = float(options.fps)
     if options.start_at is not None:
         out = out - out[0] + options.start_at
-    return Timeline(frames, out, out_fps, tuple(warnings))
+    return Timeline(frames, tidy_times(out), out_fps, tuple(warnings))
 
 
 def sample_frames(scene: Scene, options: FrameOptions = FrameOptions(),

@@ -426,3 +426,19 @@ def test_batch_maps_a_folder_of_shots_to_a_folder_of_assets(tmp_path):
     (shots / "shot030.json").write_text(open(QUICK).read())
     r = run("batch", shots, "-o", tmp_path / "layers", "--format", "usda", "--over", str(assets) + "/{stem}.usda")
     assert r.exit_code == 1 and "shot030.usda: --over: no such file" in r.stderr
+
+
+def test_time_codes_carry_no_float_noise(tmp_path):
+    """A 30 fps scene over a 24 time-codes-per-second asset: frame 3 is time code 2.4 (not
+    3 x 0.8 = 2.4000000000000004), and whole codes are whole."""
+    asset = usd_asset(str(tmp_path / "asset.usda"), fps=24)
+    out = tmp_path / "motion.usda"
+    assert run("bake", QUICK, "--over", asset, "-o", out).exit_code == 0
+    layer = Sdf.Layer.FindOrOpen(str(out))
+    codes = [c for c in layer.ListAllTimeSamples()]
+    assert 2.4 in codes and 24.0 in codes and len(codes) == 101
+    text = out.read_text()
+    assert "2.4000000000000004" not in text and "2.4: " in text
+    from maxpath.timeline import tidy_times
+    got = tidy_times(np.array([3 * 0.8, 0.1 + 0.2, 1 / 3, 2.0, -7 * 0.1, 1e12 + 0.5]))
+    assert got.tolist() == [2.4, 0.3, 1 / 3, 2.0, -0.7, 1e12 + 0.5]

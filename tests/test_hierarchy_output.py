@@ -323,3 +323,11 @@ def test_eval_json_prints_world_matrices_of_objects_under_parents():
     # Follow off keeps the rig's rotation, scaled by the crate's own scale
     rig = np.array(json.load(open(path))["nodes"][1]["transform"]["matrices"][60])
     np.testing.assert_allclose(crate[2, :3, :3], 1.5 * rig[:3], atol=1e-12)
+
+
+def test_a_scale_within_noise_of_one_is_one_even_where_another_axis_is_animated():
+    from maxpath.channels import _settled
+    s = np.array([[1.0, 0.9999999999999999, 2.0], [1.0000000000000002, 1.0, 3.0]])
+    np.testing.assert_array_equal(_settled(s), [[1.0, 1.0, 2.0], [1.0, 1.0, 3.0]])
+    np.testing.assert_array_equal(_settled(np.array([[1.0, 0.9999999999999999, 1.0]] * 3)), [1.0, 1.0, 1.0])
+    assert _settled(np.array([[1.0, 1.001, 1.0], [1.0, 1.0, 1.0]]))[0, 1] == 1.001  # real: kept

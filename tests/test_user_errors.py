@@ -84,3 +84,23 @@ def test_diff_compares_a_subset_of_objects(tmp_path):
     assert p.returncode == 0, p.stderr
     assert [o["name"] for o in json.loads(p.stdout)["objects"]] == ["Car.Wheel_FL"]
     one_line(maxpath("diff", CAR, out, "--object", "Truck"), "'Truck' is in neither file")
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (lambda t: t["shapes"][0]["splines"][0]["knots"][0].update(type="smoth"),
+     "/shapes/0/splines/0/knots/0/type: expected one of corner, smooth, bezier, bezier_corner, got 'smoth'; "
+     "did you mean 'smooth'?"),
+    (lambda t: t["shapes"][0]["splines"][0]["knots"][0].update(segment="linear"),
+     "got 'linear'; did you mean 'line'?"),
+    (lambda t: t["objects"][0]["path_constraint"].update(percent={"type": "Bezier", "keys": [{"time": 0, "value": 1}]}),
+     "got 'Bezier'; did you mean 'bezier'?"),
+    (lambda t: t["objects"][0]["path_constraint"].update(percent={"type": "bezier", "keys": [{"in_tangent": 0}]}),
+     "/objects/0/path_constraint/percent/keys/0: missing required fields 'time' and 'value'"),
+])
+def test_enum_values_get_did_you_mean_and_missing_fields_are_named_together(tmp_path, edit, expected):
+    tree = json.load(open(QUICK))
+    edit(tree)
+    p = tmp_path / "s.json"
+    p.write_text(json.dumps(tree))
+    one_line(maxpath("bake", p, "-o", tmp_path / "s.usda"), expected)
+    assert not (tmp_path / "s.usda").exists()

@@ -185,7 +185,13 @@ def gltf_node(v, ptr):
 def choice(v, ptr, choices: Sequence[str]) -> str:
     if not isinstance(v, str) or v not in choices:
         got = repr(v) if isinstance(v, str) else type_name(v)
-        raise SceneError(f"expected one of {', '.join(choices)}, got {got}", ptr)
+        hint = ""
+        if isinstance(v, str):  # a spelling or a case away: say which was meant
+            lowered = {c.lower(): c for c in choices}
+            close = ([lowered[v.lower()]] if v.lower() in lowered else
+                     difflib.get_close_matches(v.lower(), list(choices), n=1, cutoff=0.6))
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise SceneError(f"expected one of {', '.join(choices)}, got {got}{hint}", ptr)
     return v
 
 
@@ -218,6 +224,13 @@ class Fields:
 
     def at(self, key):
         return join(self.ptr, key)
+
+    def need(self, *keys) -> None:
+        """Every one of ``keys`` is there; the message names all that are missing at once."""
+        missing = [k for k in keys if k not in self.d]
+        if len(missing) > 1:
+            names = [self.ctx.name(k) for k in missing]
+            raise SceneError(f"missing required fields {', '.join(names[:-1])} and {names[-1]}", self.ptr)
 
     def req(self, key, fn: Callable, *args):
         if key not in self.d:
@@ -296,6 +309,7 @@ NO_NEIGHBOUR = -1.0
 
 def _key(ctype, v, ptr, ctx, first=False, last=False):
     f = Fields(v, ptr, ctx, KEY_FIELDS[ctype], "a key object")
+    f.need("time", "value")
     time, value = f.req("time", number), f.req("value", number)
     if ctype == "linear":
         return LinearKey(time, value)

@@ -18,6 +18,7 @@ from pxr import Gf, Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
 
 from ... import __version__
 from ...atomic import atomic_outputs
+from ...timeline import tidy_times
 from ...bakedata import BakedNode
 from ...diagnostics import Diagnostic
 from ...errors import MaxpathError, OutputError
@@ -163,11 +164,11 @@ class UsdAsset:
     def time_codes(self, frames: np.ndarray, fps: float) -> np.ndarray:
         """The asset's time codes of the written frames: the same seconds (``frames / fps``) at
         the stage's rate, from the code ``--start-at`` asked for when it did."""
-        rate = self.time_codes_per_second / fps
+        tcps = self.time_codes_per_second  # times, then divided: 3 x 24 / 30 is 2.4 exactly
         if self.start is None:
-            return frames * rate
+            return tidy_times(frames * tcps / fps)
         code, first = self.start
-        return code + (frames - first) * rate
+        return tidy_times(code + (frames - first) * tcps / fps)
 
     def parent_worlds(self, path: str, frames: np.ndarray, fps: float) -> np.ndarray:
         """(F, 4, 4) row-vector world matrices of the prim's parent as it composes in the asset,
