@@ -37,3 +37,16 @@ def test_every_cited_section_exists():
 def test_the_pattern_reads_lists_of_sections():
     got = [NUMBER.findall(m.group(1)) for m in CITE.finditer("sections 3, 5, 6 and 7; section 6.5")]
     assert got == [["3", "5", "6", "7"], ["6.5"]]
+
+
+def test_the_complete_example_in_scene_format_md_bakes():
+    """docs/scene-format.md's complete example is a scene, as written (no '...')."""
+    import re
+
+    import maxpath
+    from maxpath.readers import loads_scene
+    text = open(os.path.join(ROOT, "docs", "scene-format.md"), encoding="utf-8").read()
+    block = re.search(r"## A complete example.*?```json\n(.*?)```", text, re.S).group(1)
+    ev = maxpath.evaluate(loads_scene(block.encode()))
+    p = ev.objects["Box001"].positions
+    assert p[0].tolist() == [0, 0, 0] and abs(p[25][0] - 1000) < 1e-9 and abs(p[50][1] - 1000) < 1e-9
