@@ -3,6 +3,7 @@ one-line warnings, instead of pxr's multi-line C++ reports on stderr."""
 from __future__ import annotations
 
 import contextlib
+import os
 from typing import Iterator, List
 
 from pxr import UsdUtils
@@ -30,3 +31,9 @@ def captured(into: List[Diagnostic], file: str) -> Iterator[None]:
                 seen.add(message)
                 into.append(Diagnostic("usd-warning", message, file=file))
         del delegate
+
+
+def tf_detail(error, tmp: str, target: str) -> str:
+    """The first message of a Tf error, without its C++ location, naming the target."""
+    first = str(error).strip().splitlines()[0].split(" : ", 1)[-1].strip().strip("'")
+    return first.replace(tmp, os.path.basename(target))

@@ -18,6 +18,7 @@ from pxr import Gf, Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
 
 from ... import __version__
 from ...atomic import atomic_outputs
+from .package import create_package
 from ...timeline import tidy_times
 from ...bakedata import BakedNode
 from ...diagnostics import Diagnostic
@@ -25,7 +26,8 @@ from ...errors import MaxpathError, OutputError
 from ...matching import Candidate
 from . import OverOptions
 from .diagnostics import captured
-from .write import attr_spec, author_samples, author_xform, prim_name, tf_detail
+from .diagnostics import tf_detail
+from .write import attr_spec, author_samples, author_xform, prim_name
 
 SUFFIX = "maxpath"
 USD_EXTENSIONS = (".usd", ".usda", ".usdc", ".usdz")
@@ -256,13 +258,7 @@ def write_asset(asset: UsdAsset, nodes: Sequence[Tuple[str, BakedNode]], frames:
         try:
             inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
             _save(inner, asset, nodes, codes, inner, target, True, source, warnings)
-            try:
-                ok = UsdUtils.CreateNewUsdzPackage(inner, tmp)
-            except Tf.ErrorException as e:
-                raise OutputError(f"{target}: USD could not write the package: "
-                                  f"{tf_detail(e, tmp, target)}") from None
-            if not ok:
-                raise OutputError(f"{target}: could not package the .usdz")
+            create_package(inner, tmp, target)
         finally:
             shutil.rmtree(workdir, ignore_errors=True)
     return []

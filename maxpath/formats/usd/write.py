@@ -13,10 +13,12 @@ from itertools import repeat
 from typing import Dict, List, Optional
 
 import numpy as np
-from pxr import Gf, Sdf, Tf, UsdUtils, Vt
+from pxr import Gf, Sdf, Tf, Vt
 
 from ... import __version__
 from ...atomic import atomic_outputs
+from .diagnostics import tf_detail
+from .package import create_package
 from ...bakedata import BakeData, BakedNode, scene_record
 from ...errors import OutputError
 from . import UsdOptions
@@ -244,13 +246,7 @@ def write(data: BakeData, target: str, fmt: str, options) -> None:
             try:
                 inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
                 _save(data, inner, options, target)
-                try:
-                    ok = UsdUtils.CreateNewUsdzPackage(inner, tmp)
-                except Tf.ErrorException as e:
-                    raise OutputError(f"{target}: USD could not write the package: "
-                                      f"{tf_detail(e, tmp, target)}") from None
-                if not ok:
-                    raise OutputError(f"{target}: could not package the .usdz")
+                create_package(inner, tmp, target)
             finally:
                 shutil.rmtree(workdir, ignore_errors=True)
         else:
@@ -269,9 +265,3 @@ def _save(data, path, options, target):
     except Tf.ErrorException as e:
         raise OutputError(f"{target}: USD could not write the file: "
                           f"{tf_detail(e, path, target)}") from None
-
-
-def tf_detail(error, tmp: str, target: str) -> str:
-    """The first message of a Tf error, without its C++ location, naming the target."""
-    first = str(error).strip().splitlines()[0].split(" : ", 1)[-1].strip().strip("'")
-    return first.replace(tmp, os.path.basename(target))

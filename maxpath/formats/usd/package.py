@@ -1,0 +1,59 @@
+"""Writing a .usdz package, and proving it was written.
+
+``UsdUtils.CreateNewUsdzPackage`` reports success even when the disk filled up under it (its
+zip writer does not check its writes): the package is then a truncated file that no client
+opens. So every package is opened again as a zip, and each entry must lie inside the file,
+before the atomic rename puts it in place of the user's old output.
+"""
+from __future__ import annotations
+
+import os
+
+from pxr import Sdf, Tf, UsdUtils
+
+from ...errors import OutputError
+from .diagnostics import tf_detail
+
+
+def create_package(layer: str, package: str, target: str) -> None:
+    """Package ``layer`` (and what it uses) into ``package`` (a temporary name); errors name
+    ``target``, the file the user asked for."""
+    try:
+        ok = UsdUtils.CreateNewUsdzPackage(layer, package)
+    except Tf.ErrorException as e:
+        raise OutputError(f"{target}: USD could not write the package: "
+                          f"{tf_detail(e, package, target)}") from None
+    if not ok:
+        raise OutputError(f"{target}: could not package the .usdz")
+    if not _complete(package):
+        raise OutputError(f"{target}: cannot write: {_why_incomplete(package, layer)}")
+
+
+def _complete(package: str) -> bool:
+    try:
+        size = os.path.getsize(package)
+        zf = Sdf.ZipFile.Open(package)
+    except (OSError, Tf.ErrorException):
+        return False
+    if not zf:
+        return False
+    names = zf.GetFileNames()
+    if not names:
+        return False
+    for name in names:
+        info = zf.GetFileInfo(name)
+        if info.dataOffset + info.size > size:
+            return False
+    return True
+
+
+def _why_incomplete(package: str, layer: str) -> str:
+    """The likely cause, in the system's words when the disk is the cause."""
+    try:
+        st = os.statvfs(os.path.dirname(os.path.abspath(package)))
+        free = st.f_bavail * st.f_frsize
+        if free < max(os.path.getsize(layer), 1 << 16):
+            return os.strerror(28)  # ENOSPC: "No space left on device"
+    except OSError:
+        pass
+    return "the package written is incomplete (the disk refused some of its writes)"
