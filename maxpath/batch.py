@@ -184,13 +184,28 @@ def record_path(out_dir: str, shard: Optional[Shard] = None) -> str:
     return os.path.join(out_dir, shard.record_name if shard else MANIFEST)
 
 
+def journal_path(record: str) -> str:
+    """Beside each record, the outputs converted since it was last written, one JSON line each,
+    appended as they finish: a batch killed outright (SIGKILL, a lost machine) cannot write its
+    record, and the next run reads the journal instead of converting those outputs again."""
+    return record[: -len(".json")] + ".journal.jsonl"
+
+
 def _read_record(path: str) -> dict:
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
-    except (OSError, ValueError, RecursionError):
-        return {}
-    return {k: v for k, v in data.items() if isinstance(v, dict)} if isinstance(data, dict) else {}
+    """A record, with its journal's entries (a run that was killed) on top."""
+    data: object = {}
+    with contextlib.suppress(OSError, ValueError, RecursionError), open(path, encoding="utf-8") as fh:
+        data = json.load(fh)
+    record = {k: v for k, v in data.items() if isinstance(v, dict)} if isinstance(data, dict) else {}
+    with contextlib.suppress(OSError), open(journal_path(path), encoding="utf-8") as fh:
+        for line in fh:  # a last line cut short by the kill is skipped
+            try:
+                entry = json.loads(line)
+            except (ValueError, RecursionError):
+                continue
+            if isinstance(entry, dict):
+                record.update((k, v) for k, v in entry.items() if isinstance(v, dict))
+    return record
 
 
 def read_manifest(out_dir: str, shard: Optional[Shard] = None) -> dict:
@@ -201,8 +216,16 @@ def read_manifest(out_dir: str, shard: Optional[Shard] = None) -> dict:
 def read_all_records(out_dir: str) -> List[dict]:
     """Every record in the folder (the plain one and the shards'): an output any of them
     vouches for, unchanged since, is up to date, however the library was split last time."""
-    names = sorted(glob.glob(os.path.join(glob.escape(out_dir), ".maxpath-batch*.json")))
-    return [_read_record(p) for p in names]
+    return [_read_record(p) for p in _record_files(out_dir)]
+
+
+def _record_files(out_dir: str) -> List[str]:
+    """The records in the folder, and those a killed run left only as a journal."""
+    base = glob.escape(out_dir)
+    names = set(glob.glob(os.path.join(base, ".maxpath-batch*.json")))
+    names |= {j[: -len(".journal.jsonl")] + ".json"
+              for j in glob.glob(os.path.join(base, ".maxpath-batch*.journal.jsonl"))}
+    return sorted(names)
 
 
 def write_manifest(out_dir: str, manifest: dict, shard: Optional[Shard] = None) -> None:
@@ -250,7 +273,7 @@ def prune(out_dir: str, orphans: Sequence[Tuple[str, str]]) -> List[str]:
             os.remove(output)
         removed.append(output)
     gone = {os.path.relpath(o, out_dir) for o in removed}
-    for path in glob.glob(os.path.join(glob.escape(out_dir), ".maxpath-batch*.json")):
+    for path in _record_files(out_dir):
         record = _read_record(path)
         if gone & set(record):
             kept = {k: v for k, v in record.items() if k not in gone}
@@ -370,6 +393,7 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
     todo: List[Job] = []
     manifest = read_manifest(out_dir, shard)
     records = read_all_records(out_dir)
+    _remove_temporaries(jobs)  # left by a run that was killed outright
     prints: Dict[str, Optional[dict]] = {}
     lock = threading.Lock()
 
@@ -398,14 +422,18 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
                 digest = _digest(r.output)
             except OSError:
                 return  # gone already: nothing to vouch for
-            manifest[os.path.relpath(r.output, out_dir)] = {
-                **printed, OUTPUT_DIGEST: digest, SOURCE_PATH: os.path.abspath(r.source)}
+            key = os.path.relpath(r.output, out_dir)
+            manifest[key] = {**printed, OUTPUT_DIGEST: digest, SOURCE_PATH: os.path.abspath(r.source)}
+            journal.write(json.dumps({key: manifest[key]}, sort_keys=True) + "\n")
+            journal.flush()  # in the system's hands: a killed process loses nothing written
 
     def not_tried(rest):
         for j in rest:
             done(JobResult(j.source, j.output, "not tried", "--fail-fast stopped the batch", note=j.note))
 
     workers = jobs_n or os.cpu_count() or 1
+    record_file = record_path(out_dir, shard)
+    journal = open(journal_path(record_file), "a", encoding="utf-8")  # noqa: SIM115 (closed below)
     try:
         if workers == 1 or len(todo) <= 1:
             for i, j in enumerate(todo):
@@ -467,8 +495,11 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
             pool.shutdown(wait=True, cancel_futures=True)
         return results
     finally:
-        if any(r.status == "converted" for r in results):
+        journal.close()
+        if any(r.status == "converted" for r in results) or os.path.getsize(journal.name):
             write_manifest(out_dir, manifest, shard)
+        with contextlib.suppress(OSError):  # the record holds it all now
+            os.remove(journal.name)
 
 
 def summary(results: List[JobResult]) -> Tuple[int, int, int, int]:

@@ -46,8 +46,8 @@ def test_a_writer_failing_midway_leaves_the_old_file(ext, target, tmp_path, monk
         raise Boom("disk full")
 
     if ext == "usdz":
-        import maxpath.formats.usd.write as usdw
-        monkeypatch.setattr(usdw.UsdUtils, "CreateNewUsdzPackage", failing)
+        import maxpath.formats.usd.package as usdz
+        monkeypatch.setattr(usdz.UsdUtils, "CreateNewUsdzPackage", failing)
     else:
         monkeypatch.setattr(module, attr, failing)
     with pytest.raises(Boom):
@@ -154,3 +154,52 @@ def test_batch_interrupted_leaves_every_output_untouched_or_complete_and_recorde
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert f"{8 - recorded} converted, {recorded} skipped" in r.stderr, r.stderr
+
+
+def test_batch_killed_outright_leaves_no_partial_file_and_the_next_run_converts_only_the_rest(tmp_path):
+    """SIGKILL (no handler runs, no record is written): every output is the old file or a
+    complete new one; the outputs that finished are in the record's journal, so the next run
+    skips exactly them, and removes the temporaries the killed workers left."""
+    import json
+    src = tmp_path / "src"
+    src.mkdir()
+    big = open(os.path.join(ROOT, "samples", "aircraft_circuit.json")).read().replace(
+        '"end": 480', '"end": 40000').replace('"time": 480', '"time": 40000')
+    out = tmp_path / "out"
+    out.mkdir()
+    for i in range(8):
+        (src / f"s{i:02d}.json").write_text(big)
+        (out / f"s{i:02d}.usdc").write_bytes(b"an older bake")
+    p = subprocess.Popen(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    journal = out / ".maxpath-batch.journal.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline and p.poll() is None and (
+            not journal.exists() or journal.read_text().count("\n") < 2):
+        time.sleep(0.01)
+    os.killpg(p.pid, signal.SIGKILL)
+    p.communicate(timeout=60)
+    assert p.returncode == -signal.SIGKILL
+    assert not (out / ".maxpath-batch.json").exists()  # no handler ran
+    journaled = set()
+    for line in journal.read_text().splitlines():
+        try:
+            journaled |= set(json.loads(line))
+        except ValueError:  # the line the kill cut short: that output is converted again
+            pass
+    assert len(journaled) >= 2
+    from pxr import Usd
+    for i in range(8):
+        n = f"s{i:02d}.usdc"
+        data = (out / n).read_bytes()
+        if n in journaled:
+            assert Usd.Stage.Open(str(out / n)).GetPrimAtPath("/World/Cessna_172"), n
+        elif data != b"an older bake":  # renamed into place just before the kill: complete
+            assert Usd.Stage.Open(str(out / n)).GetPrimAtPath("/World/Cessna_172"), n
+    r = subprocess.run(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert f"{8 - len(journaled)} converted, {len(journaled)} skipped" in r.stderr, r.stderr
+    names = sorted(os.listdir(out))
+    assert [n for n in names if n.startswith(".")] == [".maxpath-batch.json"], names
+    assert set(json.loads((out / ".maxpath-batch.json").read_text())) == {f"s{i:02d}.usdc" for i in range(8)}
