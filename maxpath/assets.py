@@ -99,12 +99,15 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
     if format_.family is not family:
         raise UsageError(f"{output}: --{target.mode} writes {mode.writes}")
     check_options(format_, options, mode, given)
-    check_target(output, [scene.file] if scene.file else [])
-    check_target(output, [target.path], f"the asset {target.path}")
+    written = format_.family.written_files(output, format_.name, options)
+    for file in written:
+        check_target(file, [scene.file] if scene.file else [])
+        check_target(file, [target.path], f"the asset {target.path}")
     module = mode.load()
     asset = module.open_asset(target.path)
     # -o never replaces a file the asset uses: its layers, references, payloads, textures, buffers
-    check_target(output, sorted(asset.files()), f"a file the asset {target.path} uses")
+    for file in written:
+        check_target(file, sorted(asset.files()), f"a file the asset {target.path} uses")
     names = selected_objects(scene, options)
     matching = _match(scene, names, asset, target, asset.match_field)
     keys = [asset.key(m.target) for m in matching.matches]

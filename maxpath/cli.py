@@ -715,6 +715,10 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
     if not every_job:
         raise UsageError(f"no scenes found under {', '.join(sources)}")
     found = split.select(every_job, out_dir) if split else every_job
+    if asset:
+        from .matching import check_asset_pattern
+        check_asset_pattern(asset[1])
+    _check_batch_writes(every_job, fmt, options)
     if report:
         from .atomic import check_report
         records = [b.record_path(out_dir, split), b.record_path(out_dir)]
@@ -819,6 +823,22 @@ def batch_merge(reports, output, quiet, verbose, **_limits):
          + (f", {merged['not_tried']} not tried" if merged["not_tried"] else "")
          + f" in {plural(len(reports), 'report')} -> {output}")
     click.get_current_context().exit(ExitCode.DIFFERENT if bad else ExitCode.OK)
+
+
+def _check_batch_writes(jobs, fmt: str, options) -> None:
+    """No output (nor a .gltf's side .bin) may land on a scene of the run: refused before any
+    scene is converted (a glob such as '*.gltf' over the output folder would do it)."""
+    from .atomic import same_file
+    sources = {os.path.abspath(j.source): j.source for j in jobs}
+    family = FORMATS[fmt].family
+    for j in jobs:
+        for written in family.written_files(j.output, fmt, options):
+            hit = sources.get(os.path.abspath(written))
+            if hit is None and os.path.exists(written):
+                hit = next((src for src in sources.values() if same_file(src, written)), None)
+            if hit is not None:
+                raise UsageError(f"{written}: the output of {j.source} would replace the scene {hit}: "
+                                 "write the outputs to another folder (or narrow --glob)")
 
 
 def _check_batch_options(fmt: str, options, asset, given) -> None:

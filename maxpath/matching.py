@@ -13,7 +13,7 @@ import os
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
-from .errors import MaxpathError
+from .errors import MaxpathError, UsageError
 
 
 @dataclass(frozen=True)
@@ -123,10 +123,31 @@ def asset_for(pattern: str, scene_path: str) -> str:
     """batch: the asset of one scene from a pattern such as ``{stem}.usd`` (relative to the
     scene's folder) or ``/assets/{stem}.glb``; ``{stem}``, ``{name}`` and ``{dir}`` are the
     scene's stem, file name and folder."""
+    check_asset_pattern(pattern)
     folder = os.path.dirname(scene_path)
     stem = os.path.splitext(os.path.basename(scene_path))[0]
-    try:
-        text = pattern.format(stem=stem, name=os.path.basename(scene_path), dir=folder)
-    except (KeyError, IndexError, ValueError) as e:
-        raise MaxpathError(f"asset pattern {pattern!r}: use {{stem}}, {{name}} or {{dir}} ({e})") from None
+    # {dir} is the scene's folder as a whole path, so that '{dir}/x.usd' is not made relative
+    # to that folder a second time (samples/samples/x.usd)
+    text = pattern.format(stem=stem, name=os.path.basename(scene_path),
+                          dir=os.path.abspath(folder) if folder else os.getcwd())
     return text if os.path.isabs(text) else os.path.join(folder, text)
+
+
+PATTERN_FIELDS = ("stem", "name", "dir")
+
+
+def check_asset_pattern(pattern: str) -> None:
+    """Only ``{stem}``, ``{name}`` and ``{dir}``, as they are: no attribute or index access, no
+    conversion or format spec (a pattern is not code), braces doubled to be literal."""
+    import string
+    what = f"asset pattern {pattern!r}: use {{stem}}, {{name}} or {{dir}}"
+    try:
+        parts = list(string.Formatter().parse(pattern))
+    except ValueError as e:
+        raise UsageError(f"{what} ({e})") from None
+    for _, name, spec, conversion in parts:
+        if name is None:
+            continue
+        if name not in PATTERN_FIELDS or spec or conversion:
+            shown = "{" + name + (f"!{conversion}" if conversion else "") + (f":{spec}" if spec else "") + "}"
+            raise UsageError(f"{what}, as they are (not {shown})")

@@ -28,6 +28,11 @@ class Limits:
     max_objects: int = 100_000
 
 
+# The largest frame number written (--start-at): a year of frames at 30 fps is 9.5e8, and at
+# 1e9 a double still resolves a millionth of a frame.
+MAX_FRAME_NUMBER = 1e9  # said as 1e9 in messages
+
+
 @dataclass(frozen=True)
 class FrameOptions:
     """Evaluate step: which frames are sampled.
@@ -43,6 +48,20 @@ class FrameOptions:
                                      "(a shot's timeline, e.g. 1001).", cli="--start-at")
     fps: Optional[float] = opt(None, "Retime to this frame rate: sample at its frames and write "
                                 "its rate (default: the scene's).", cli="--fps")
+
+    def __post_init__(self):
+        """Refused here, when the options are made, so that batch says it once, before any
+        scene is converted (exit 2), and a library caller hears it at once too."""
+        import math
+
+        from .errors import UsageError
+        if self.fps is not None and not (math.isfinite(self.fps) and 1e-3 <= self.fps <= 1e6):
+            raise UsageError(f"--fps: expected a frame rate from 0.001 to 1e6, got {self.fps:g}")
+        if self.start_at is not None and not (math.isfinite(self.start_at)
+                                              and abs(self.start_at) <= MAX_FRAME_NUMBER):
+            raise UsageError(f"--start-at: expected a frame number from -1e9 to 1e9, got {self.start_at:g}")
+        if self.substeps < 1:
+            raise UsageError(f"--substeps must be at least 1, got {self.substeps}")
 
 
 @dataclass(frozen=True)

@@ -414,7 +414,8 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
     """
     format_ = format_for(output, fmt)
     check_options(format_, options, None, given)
-    check_target(output, [scene.file] if scene.file else [])
+    for written in format_.family.written_files(output, format_.name, options):
+        check_target(written, [scene.file] if scene.file else [])
     sc = scope(scene, options, format_)
     if worker is None:
         worker = sc.samples >= WORKER_MIN_SAMPLES

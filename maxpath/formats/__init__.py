@@ -128,6 +128,10 @@ def check_options(fmt: Format, options, mode: Optional[AssetMode] = None,
             raise UsageError(f"{_flag(opts, name)} applies to --{m.name}, not to {target}")
     if mode is not None and not options.paths:
         raise UsageError(f"--no-paths: {target} writes no path shapes (only the motion)")
+    if mode is not None and mode.contradictions is not None:
+        problem = mode.contradictions(fmt.name, options.for_format(mode.options))
+        if problem:
+            raise UsageError(problem)
 
 
 __all__ = ["AssetMode", "Family", "FAMILIES", "Format", "FORMATS", "READ_ONLY", "format_for",

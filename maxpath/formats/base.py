@@ -13,14 +13,17 @@ from typing import Callable, Optional, Tuple
 
 class AssetMode:
     """The motion onto the user's own file of the family (output.md: override and onto modes)."""
-    __slots__ = ("name", "options", "accepts", "module", "writes")
+    __slots__ = ("name", "options", "accepts", "module", "writes", "contradictions")
 
-    def __init__(self, name: str, options: type, accepts: Tuple[str, ...], module: str, writes: str):
+    def __init__(self, name: str, options: type, accepts: Tuple[str, ...], module: str, writes: str,
+                 contradictions: Optional[Callable] = None):
         self.name = name            # "over" or "onto": the command line's --over / --onto
         self.options = options      # its typed options
         self.accepts = accepts      # the family writer's options (field names) that apply here too
         self.module = module        # the module with ``open_asset(path)`` and ``write_asset(...)``
         self.writes = writes        # what it writes, for messages: "a USD layer (.usda, ...)"
+        # (extension, its options) -> a message when a value cannot go with that output
+        self.contradictions = contradictions
 
     def load(self):
         return importlib.import_module(self.module)
@@ -29,12 +32,13 @@ class AssetMode:
 class Family:
     """One format family: USD or glTF."""
     __slots__ = ("name", "formats", "options", "title", "basis", "streams", "sheared_local",
-                 "asset_mode", "only_for")
+                 "asset_mode", "only_for", "_side_files")
 
     def __init__(self, name: str, formats: Tuple[Tuple[str, str], ...], options: type, title: str,
                  basis: Callable, streams: bool, sheared_local: str,
                  asset_mode: Optional[AssetMode] = None,
-                 only_for: Tuple[Tuple[str, Tuple[str, ...]], ...] = ()):
+                 only_for: Tuple[Tuple[str, Tuple[str, ...]], ...] = (),
+                 side_files: Optional[Callable] = None):
         self.name = name                    # "usd": the package maxpath.formats.usd
         self.formats = formats              # (extension, description)
         self.options = options              # the writer's typed options (a frozen dataclass)
@@ -45,6 +49,12 @@ class Family:
         #                                     World with its world transform (semantics 10)
         self.asset_mode = asset_mode
         self.only_for = only_for            # option field -> the extensions it applies to
+        self._side_files = side_files       # (target, fmt, options) -> the other files written
+
+    def written_files(self, target: str, fmt: str, options) -> Tuple[str, ...]:
+        """Every file a bake to ``target`` writes: the target, and any side file (a .gltf's
+        .bin), so that none of them can land on an input."""
+        return (target,) + (tuple(self._side_files(target, fmt, options)) if self._side_files else ())
 
     def writer(self):
         """The module with ``write(data, target, fmt, options)``."""

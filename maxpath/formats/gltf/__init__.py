@@ -35,6 +35,17 @@ def basis(options: GltfOptions, meters_per_unit: float):
     return OutputBasis("y", options.local_axes == "convert", meters_per_unit), 1.0
 
 
+def side_bin(target: str) -> str:
+    """Where a .gltf without embedded buffers puts them: ``name.bin`` beside ``name.gltf``."""
+    import os
+    return os.path.splitext(target)[0] + ".bin"
+
+
+def side_files(target: str, fmt: str, options) -> tuple:
+    """The files a bake writes beside ``target`` (Family.written_files)."""
+    return () if fmt != "gltf" or options.for_format(GltfOptions).embed else (side_bin(target),)
+
+
 FAMILY = Family(
     name="gltf",
     formats=(("gltf", "glTF 2.0 JSON (embedded or side .bin)"), ("glb", "glTF 2.0 binary")),
@@ -44,6 +55,7 @@ FAMILY = Family(
     streams=False,
     sheared_local="top-level",
     only_for=(("embed", ("gltf",)),),
+    side_files=side_files,
     asset_mode=AssetMode("onto", OntoOptions, accepts=("local_axes", "embed"),
                          module="maxpath.formats.gltf.onto",
                          writes="a glTF model (.glb or .gltf)"),

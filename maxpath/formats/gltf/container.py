@@ -165,9 +165,7 @@ def data_uri(data: bytes, media: str = "application/octet-stream") -> str:
     return f"data:{media};base64," + base64.b64encode(data).decode()
 
 
-def side_bin(target: str) -> str:
-    """The side buffer of a .gltf written without embedding: ``<stem>.bin`` beside it."""
-    return os.path.splitext(target)[0] + ".bin"
+from . import side_bin  # noqa: E402,F401  (the name is the family's: it checks it before a bake)
 
 
 def save(doc: dict, blob: bytes, target: str, fmt: str, side: Optional[str] = None) -> None:

@@ -32,6 +32,14 @@ def basis(options: UsdOptions, meters_per_unit: float):
     return OutputBasis(options.up_axis, False, 1.0), meters_per_unit
 
 
+def contradictions(fmt: str, options: OverOptions):
+    """A package holds everything it uses: a .usdz layer always contains its asset."""
+    if fmt == "usdz" and not options.include:
+        return ("--no-include: a .usdz package must contain the asset it overrides (a package "
+                "cannot refer to files beside it); write .usda or .usdc to leave the asset out")
+    return None
+
+
 FAMILY = Family(
     name="usd",
     formats=(("usda", "USD text"), ("usdc", "USD crate (binary)"), ("usdz", "USD package")),
@@ -41,5 +49,6 @@ FAMILY = Family(
     streams=True,
     sheared_local="matrix",
     asset_mode=AssetMode("over", OverOptions, accepts=(), module="maxpath.formats.usd.over",
-                         writes="a USD layer (.usda, .usdc or .usdz)"),
+                         writes="a USD layer (.usda, .usdc or .usdz)",
+                         contradictions=contradictions),
 )
