@@ -145,8 +145,8 @@ def verbosity_options(f):
 
 
 def limit_options(f):
-    """--max-file-size / --max-knots / --max-keys: raise the readers' safety limits."""
-    for name in ("max_keys", "max_knots", "max_file_bytes"):
+    """--max-file-size / --max-knots / --max-keys / --max-depth: raise the readers' safety limits."""
+    for name in ("max_depth", "max_keys", "max_knots", "max_file_bytes"):
         f = option_for(Limits, name, type=click.IntRange(1))(f)
     return f
 

@@ -25,6 +25,8 @@ class Limits:
                                cli="--max-file-size")
     max_knots: int = opt(1_000_000, "Refuse splines with more knots.", cli="--max-knots")
     max_keys: int = opt(1_000_000, "Refuse curves with more keys or samples.", cli="--max-keys")
+    max_depth: int = opt(1_000, "Refuse scenes whose hierarchy is more levels of parents deep "
+                         "(USD and glTF files maxpath reads are held to 1,000).", cli="--max-depth")
     max_objects: int = 100_000
 
 

@@ -792,10 +792,12 @@ def _cycle_text(cycle: List[str]) -> str:
         + " -> ".join(cycle[-CYCLE_SHOWN // 2:])
 
 
-def _hierarchy(nodes, objects, ptr_nodes: str, ptr_objects: str, version: int = 2):
+def _hierarchy(nodes, objects, ptr_nodes: str, ptr_objects: str, version: int = 2,
+               max_depth: int = 1000):
     """Parents and the other dependencies name nodes or (version 3) objects, names are shared by
-    nodes and objects, the parent links form a forest and the dependencies have no cycle
-    (semantics 13)."""
+    nodes and objects, the parent links form a forest no deeper than ``max_depth`` levels and the
+    dependencies have no cycle (semantics 13). Linear in the number of items, however they are
+    ordered in the file."""
     _unique(nodes, ptr_nodes, "node")
     by_name = {n.name: i for i, n in enumerate(nodes) if n is not None}
     object_names = {}
@@ -862,6 +864,22 @@ def _hierarchy(nodes, objects, ptr_nodes: str, ptr_objects: str, version: int = 
                     state[nxt] = 1
                     path.append(nxt)
                     stack.append((nxt, iter(deps_of(item_of[nxt]))))
+    # depth: levels of parents, memoized along each chain (no cycle is left)
+    depth: Dict[str, int] = {}
+    parent_of = {item.name: item.parent for item, _ in items}
+    for item, ptr in items:
+        chain = []
+        up: Optional[str] = item.name
+        while up is not None and up not in depth and up in parent_of:
+            chain.append(up)
+            up = parent_of[up]
+        base = depth.get(up, -1) if up is not None else -1
+        for k, member in enumerate(reversed(chain)):
+            depth[member] = base + 1 + k
+        if depth[item.name] > max_depth:
+            raise SceneError(f"{item.name!r} is {depth[item.name]:,} levels of parents deep, over the "
+                             f"limit of {max_depth:,} (raise it with --max-depth: USD and glTF tools "
+                             "slow down sharply on deeper chains)", ptr + "/parent")
 
 
 # --- root -----------------------------------------------------------------------------------------
@@ -942,7 +960,8 @@ def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Sce
     _guard(ctx, _unique, objects, f.at("objects"), "object")
     raw_nodes = f.opt("nodes", [], arr, "an array of nodes", 0, ctx.limits.max_objects, "node")
     nodes = [_guard(ctx, _node, n, join(f.at("nodes"), i), ctx, tb) for i, n in enumerate(raw_nodes)]
-    _guard(ctx, _hierarchy, nodes, objects, f.at("nodes"), f.at("objects"), ctx.version)
+    _guard(ctx, _hierarchy, nodes, objects, f.at("nodes"), f.at("objects"), ctx.version,
+           ctx.limits.max_depth)
     good_objects = [o for o in objects if o is not None]
     good_nodes = [n for n in nodes if n is not None]
     return Scene(tuple(good_shapes), tuple(good_objects), Units(meters), time, dict(source),

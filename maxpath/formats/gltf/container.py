@@ -19,11 +19,13 @@ from typing import List, Optional
 
 from ...atomic import atomic_outputs
 from ...errors import MaxpathError, OutputError
+from .structure import check_document
 
 GLB_MAGIC = 0x46546C67
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
-MAX_URI_FILE = 4 << 30  # a buffer or image file larger than this is refused (a sparse trap)
+MAX_URI_FILE = 4 << 30  # a buffer or image file larger than this is refused
+SPARSE_MIN = 16 << 20   # above this size, a file that is mostly holes is refused (a sparse trap)
 
 
 @dataclass
@@ -101,6 +103,10 @@ def read_regular(path: str, what: str, limit: int = MAX_URI_FILE) -> bytes:
             raise MaxpathError(f"{what}: {path} is not a regular file")
         if st.st_size > limit:
             raise MaxpathError(f"{what}: {path} is larger than {limit} bytes")
+        blocks = getattr(st, "st_blocks", None)  # POSIX: 512-byte blocks really stored
+        if blocks is not None and st.st_size > SPARSE_MIN and blocks * 512 < st.st_size // 8:
+            raise MaxpathError(f"{what}: {path} is a sparse file ({st.st_size:,} bytes, almost all "
+                               "holes): not a real buffer or image")
         with open(path, "rb") as fh:
             return fh.read()
     except FileNotFoundError:
@@ -146,6 +152,7 @@ def _json(data: bytes, path: str) -> dict:
         raise MaxpathError(f"{path}: cannot read as glTF: JSON nested too deeply") from None
     if not isinstance(doc, dict):
         raise MaxpathError(f"{path}: cannot read as glTF: the JSON is not an object")
+    check_document(doc, path)
     return doc
 
 

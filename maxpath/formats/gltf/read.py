@@ -143,12 +143,16 @@ def read_tracks(path: str, frames=None):
         return m
 
     def world(i):
-        if i not in cache:
-            m = local(i)
-            if i in parents:
-                m = np.matmul(m, world(parents[i]))
-            cache[i] = m
-        return cache[i]
+        chain = []  # up to the nearest ancestor already composed (iteratively: any depth)
+        while i not in cache:
+            chain.append(i)
+            if i not in parents:
+                break
+            i = parents[i]
+        for k in reversed(chain):
+            m = local(k)
+            cache[k] = np.matmul(m, cache[parents[k]]) if k in parents else m
+        return cache[chain[0]] if chain else cache[i]
 
     tracks = {}
     for i in wanted:

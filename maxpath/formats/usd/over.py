@@ -27,6 +27,7 @@ from ...matching import Candidate
 from . import OverOptions
 from .diagnostics import captured
 from .diagnostics import tf_detail
+from .stage import open_stage
 from .write import attr_spec, author_samples, author_xform, prim_name
 
 SUFFIX = "maxpath"
@@ -54,23 +55,10 @@ class UsdAsset:
         if os.path.splitext(path)[1].lower() not in USD_EXTENSIONS:
             raise MaxpathError(f"{path}: --over takes a USD stage (.usd, .usda, .usdc, .usdz)")
         self.diagnostics: List[Diagnostic] = []  # USD's own warnings while composing the asset
-        try:
-            with captured(self.diagnostics, path):
-                self.stage = Usd.Stage.Open(path, Usd.Stage.LoadAll)
-        except Tf.ErrorException as e:
-            raise MaxpathError(f"{path}: --over: cannot open as USD: {tf_detail(e, path, path)}") from None
-        if self.stage is None:
-            raise MaxpathError(f"{path}: --over: cannot open as USD")
+        self.stage = open_stage(path, "--over: ", self.diagnostics)  # metrics checked there
         self.up = UsdGeom.GetStageUpAxis(self.stage).lower()
         self.meters_per_unit = UsdGeom.GetStageMetersPerUnit(self.stage)
-        if not (math.isfinite(self.meters_per_unit) and self.meters_per_unit > 0):
-            raise MaxpathError(f"{path}: --over: the stage's metersPerUnit is {self.meters_per_unit!r}: "
-                               "expected a positive number")
         self.time_codes_per_second = self.stage.GetTimeCodesPerSecond()
-        if not (math.isfinite(self.time_codes_per_second) and self.time_codes_per_second > 0):
-            raise MaxpathError(f"{path}: --over: the stage's timeCodesPerSecond is "
-                               f"{self.time_codes_per_second!r}: expected a positive number (every "
-                               "sample would land on one time code)")
         self.start_time_code = self.stage.GetStartTimeCode()
         self._instancers = [p for p in self.stage.Traverse() if p.IsA(UsdGeom.PointInstancer)]
 
@@ -208,7 +196,13 @@ class UsdAsset:
         prim = self.stage.GetPrimAtPath(path)
         if not prim.IsA(UsdGeom.Camera):
             return None
-        return float(UsdGeom.Camera(prim).GetHorizontalApertureAttr().Get() or 20.955)
+        aperture = UsdGeom.Camera(prim).GetHorizontalApertureAttr().Get()
+        if aperture is None:
+            return 20.955  # USD's fallback (35 mm film, in tenths of a stage unit)
+        if not (math.isfinite(aperture) and aperture > 1e-6):
+            raise MaxpathError(f"{self.path}: {path}: the camera's horizontalAperture is {aperture!r}: "
+                               "expected a positive number")
+        return float(aperture)
 
     def _ops(self, path):
         ops = UsdGeom.Xformable(self.stage.GetPrimAtPath(path)).GetXformOpOrderAttr().Get()

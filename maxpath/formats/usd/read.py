@@ -1,16 +1,14 @@
 """USD files read back as tracks (``maxpath diff``, the tests): composed by pxr as any client."""
 from __future__ import annotations
 
-import os
 
 import numpy as np
-from pxr import Sdf, Tf, Usd, UsdGeom
+from pxr import Sdf, Usd, UsdGeom
 
 from ...convert import OutputBasis, output_to_world
-from ...errors import MaxpathError
 from ...rotations import split_rows
 from ...tracks import Track, TrackSet
-from .diagnostics import captured
+from .stage import maxpath_record, open_stage
 
 
 def _cache(caches: dict, t: float):
@@ -25,16 +23,10 @@ def read_tracks(path: str, frames=None):
     maxpath's files: the prims marked as constrained objects, at every baked time code (or at
     ``frames``, as USD interpolates). Other files: every Xform with time-sampled xform ops.
     """
-    found: list = []
-    try:
-        with captured(found, path):  # USD's own warnings (a missing reference) as one-line warnings
-            stage = Usd.Stage.Open(path) if os.path.isfile(path) else None
-    except Tf.ErrorException:
-        stage = None
-    if stage is None:
-        raise MaxpathError(f"{path}: cannot open as USD")
+    found: list = []  # USD's own warnings (a missing reference) as one-line warnings
+    stage = open_stage(path, "", found)
     basis = OutputBasis(UsdGeom.GetStageUpAxis(stage).lower(), False, 1.0)
-    meta = stage.GetRootLayer().customLayerData.get("maxpath") or {}
+    meta = maxpath_record(stage, path)
     names: dict = {}  # prim -> the 3ds Max name
     if meta.get("mode") == "over" and isinstance(meta.get("prims"), dict):
         # an override layer: only the prims maxpath wrote, under their 3ds Max names
