@@ -350,6 +350,11 @@ def rotation_list(scene, rl: RotationList, T, t, world, info):
                 raise Refused("look-at layer on a non-uniform stretch")
             D3 = matmul3(look_at_matrix(scene, ctrl, T, t, world, info), inverse3(T[:3]))
         q = quat_of_rows(D3)
+        if 0 < c < 1 and info is not None and abs(sum(a * b for a, b in zip(q, last))) < 1e-9:
+            # a half turn from the hemisphere's reference: which way the partial slerp turns
+            # depends on the sign Quat(Matrix3) gives w = 0 (its tie-breaking, rounding): the
+            # spec (14.2) leaves it to the conversion, and either answer is 3ds Max's
+            info["fold_boundary"] = True
         if rl.average:
             if sum(a * b for a, b in zip(q, last)) < 0:
                 q = [-x for x in q]
