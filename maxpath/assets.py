@@ -158,7 +158,7 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
                               "frames: the motion cannot be written relative to it")
         kind = "object" if scene.has_object(name) else "computed"
         node = ch.assemble(name, kind, None, bake_camera(_item(scene, name).camera, frames, timebase,
-                                                         basis.unit_scale))
+                                                         basis.unit_scale, warnings, name))
         if node.sheared:
             if family.sheared_local != "matrix":
                 raise OutputError(f"{name}: its local transform under the asset's parent is sheared "

@@ -109,6 +109,8 @@ MANIFEST = ".maxpath-batch.json"
 
 
 def _digest(path: str) -> str:
+    if not os.path.isfile(path):  # a FIFO or a device would block the read, or never end
+        raise OSError(f"{path}: not a regular file")
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
@@ -385,10 +387,11 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
               fail_fast: bool = False, strict: bool = True,
               on_result: Optional[Callable[[JobResult, int, int], None]] = None,
               limits=None, asset: Optional[Tuple[str, str]] = None, out_dir: str = ".",
-              fail_on: Sequence[str] = (), shard: Optional[Shard] = None) -> List[JobResult]:
+              fail_on: Sequence[str] = (), shard: Optional[Shard] = None,
+              problems: Optional[List[str]] = None) -> List[JobResult]:
     """Convert the jobs (in a process pool); record what each output was made from in the
     folder's record (the shard's own with ``shard``), so that a later run skips exactly the
-    outputs that would not change."""
+    outputs that would not change. What went wrong with the record itself goes to ``problems``."""
     results: List[JobResult] = []
     todo: List[Job] = []
     manifest = read_manifest(out_dir, shard)
@@ -424,8 +427,11 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
                 return  # gone already: nothing to vouch for
             key = os.path.relpath(r.output, out_dir)
             manifest[key] = {**printed, OUTPUT_DIGEST: digest, SOURCE_PATH: os.path.abspath(r.source)}
-            journal.write(json.dumps({key: manifest[key]}, sort_keys=True) + "\n")
-            journal.flush()  # in the system's hands: a killed process loses nothing written
+            try:
+                journal.write(json.dumps({key: manifest[key]}, sort_keys=True) + "\n")
+                journal.flush()  # in the system's hands: a killed process loses nothing written
+            except OSError:
+                pass  # a full disk: the record at the end says what could not be kept
 
     def not_tried(rest):
         for j in rest:
@@ -495,11 +501,17 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
             pool.shutdown(wait=True, cancel_futures=True)
         return results
     finally:
-        journal.close()
-        if any(r.status == "converted" for r in results) or os.path.getsize(journal.name):
-            write_manifest(out_dir, manifest, shard)
-        with contextlib.suppress(OSError):  # the record holds it all now
-            os.remove(journal.name)
+        with contextlib.suppress(OSError):
+            journal.close()
+        try:
+            if any(r.status == "converted" for r in results) or os.path.getsize(journal.name):
+                write_manifest(out_dir, manifest, shard)
+            with contextlib.suppress(OSError):  # the record holds it all now
+                os.remove(journal.name)
+        except (OSError, MaxpathError) as e:  # a full disk: the outputs stand, complete
+            if problems is not None:
+                problems.append(f"{record_file}: the batch record could not be written ({e}): the "
+                                "next run converts this run's outputs again")
 
 
 def summary(results: List[JobResult]) -> Tuple[int, int, int, int]:

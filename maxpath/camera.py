@@ -28,8 +28,17 @@ def focal_length(h: np.ndarray, film_width_mm: float) -> np.ndarray:
     return (film_width_mm / 2.0) / np.tan(h / 2.0)
 
 
+# A field of view the outputs can hold (a maxpath rule: 3ds Max's own limits are its UI's): an
+# fov curve that overshoots or extrapolates past (0, 180) degrees at a baked frame, or a key
+# of 1e-300, is clamped here, with a warning, rather than written as an infinite focal length.
+FOV_MIN_DEG, FOV_MAX_DEG = 1e-3, 179.999
+
+
 def lens(camera: Camera, frames: np.ndarray, tb: Timebase):
-    """(horizontal fov (F,), vertical fov (F,), focal length (F,)) at the frames' ticks."""
+    """(horizontal fov (F,), vertical fov (F,), focal length (F,), clamped (F,) bool) at the
+    frames' ticks; ``clamped`` marks the frames whose fov was brought into range."""
     fov = compile_curve(camera.fov, tb)(tb.frame_to_ticks(frames))
+    clamped = ~((fov >= FOV_MIN_DEG) & (fov <= FOV_MAX_DEG))
+    fov = np.clip(np.nan_to_num(fov, nan=FOV_MIN_DEG), FOV_MIN_DEG, FOV_MAX_DEG)
     h = horizontal_fov(fov, camera.fov_type, camera.aspect)
-    return h, vertical_fov(h, camera.aspect), focal_length(h, camera.film_width_mm)
+    return h, vertical_fov(h, camera.aspect), focal_length(h, camera.film_width_mm), clamped

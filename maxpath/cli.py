@@ -755,8 +755,10 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
     try:
         if bar is not None:
             bar.__enter__()
+        record_problems: List[str] = []
         results = b.convert_all(found, options, fmt, jobs or 0, force, not keep_going,
-                                not lenient, progress, limits, asset, out_dir, fail_on, split)
+                                not lenient, progress, limits, asset, out_dir, fail_on, split,
+                                record_problems)
     except KeyboardInterrupt:
         click.echo("\nmaxpath: interrupted: finished outputs are complete, the others were not written",
                    err=True)
@@ -764,6 +766,8 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
+    for problem in record_problems:
+        warn(problem)
     orphans = b.find_orphans(out_dir)
     pruned = b.prune(out_dir, orphans) if prune else []
     if report:
@@ -809,13 +813,8 @@ def batch_merge(reports, output, quiet, verbose, **_limits):
     from .atomic import check_target, write_bytes_atomic
     from .batch import merge_reports
     check_target(output, reports, "one of the reports")
-    docs = []
-    for path in reports:
-        try:
-            with open(path, encoding="utf-8") as fh:
-                docs.append((path, json.load(fh)))
-        except (ValueError, RecursionError, UnicodeDecodeError) as e:
-            raise UsageError(f"{path}: not a JSON report ({str(e).splitlines()[0][:200]})") from None
+    from .jsonfiles import read_json_file
+    docs = [(path, read_json_file(path, "batch report")) for path in reports]
     merged = merge_reports(docs)
     write_bytes_atomic(output, (json.dumps(merged, indent=1) + "\n").encode())
     bad = merged["failed"] + merged["not_tried"]

@@ -43,15 +43,8 @@ class Matching:
 def read_map(path: str, known: Sequence[str]) -> Dict[str, Union[str, int]]:
     """A ``--map`` file: JSON ``{"3ds Max name": "prim path or node name"}``, every key a node of
     the scene."""
-    try:
-        with open(path, "rb") as fh:
-            data = json.loads(fh.read().decode("utf-8-sig"))
-    except FileNotFoundError:
-        raise MaxpathError(f"{path}: --map: no such file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise MaxpathError(f"{path}: --map: cannot read: {e}") from None
-    except ValueError as e:
-        raise MaxpathError(f"{path}: --map: not JSON ({e})") from None
+    from .jsonfiles import read_json_file
+    data = read_json_file(path, "--map")
     if not isinstance(data, dict) or not all(
             isinstance(k, str) and (isinstance(v, str) or isinstance(v, int) and not isinstance(v, bool)
                                     and v >= 0) for k, v in data.items()):

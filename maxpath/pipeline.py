@@ -125,11 +125,20 @@ def scope(scene: Scene, options: BakeOptions, fmt: Format) -> BakeScope:
 # --- evaluate -> convert -> relative -> hemispheres -> reduce --------------------------------
 
 def bake_camera(camera: Optional[Camera], frames: np.ndarray, tb: Timebase,
-                unit_scale: float) -> Optional[BakedCamera]:
-    """A camera's lens over the bake (section 11), clipping planes in output units."""
+                unit_scale: float, warnings: Optional[List[Diagnostic]] = None,
+                name: Optional[str] = None) -> Optional[BakedCamera]:
+    """A camera's lens over the bake (section 11), clipping planes in output units; an fov out
+    of range at some frames is clamped, with a warning into ``warnings``."""
     if camera is None:
         return None
-    _, v, f = lens(camera, frames, tb)
+    _, v, f, clamped = lens(camera, frames, tb)
+    if clamped.any() and warnings is not None:
+        from .camera import FOV_MAX_DEG, FOV_MIN_DEG
+        from .timeline import frame_ranges_text
+        warnings.append(Diagnostic("camera-fov-clamped", f"its field of view leaves {FOV_MIN_DEG:g} to "
+                                   f"{FOV_MAX_DEG:g} degrees (the fov curve overshoots or extrapolates "
+                                   "there): clamped to that range", name,
+                                   frames=frame_ranges_text(frames, clamped)))
     return BakedCamera(camera.film_width_mm, camera.film_width_mm / camera.aspect, camera.aspect, f, v,
                        None if camera.near is None else camera.near * unit_scale,
                        None if camera.far is None else camera.far * unit_scale)
@@ -292,8 +301,9 @@ def bake_nodes(scene: Scene, sc: BakeScope, options: BakeOptions, progress: Prog
             ch = channels[k]
             assert ch is not None
             channels[k] = None  # the node below holds what it needs
-            cam = bake_camera(_item(scene, name, kind).camera, frames, sc.tables.timebase, basis.unit_scale)
             w = warnings[k]
+            cam = bake_camera(_item(scene, name, kind).camera, frames, sc.tables.timebase, basis.unit_scale,
+                              w, name)
             node = ch.assemble(name, kind, None if parent is None else index[parent], cam)
             if ch.singular:
                 w.append(Diagnostic("singular-parent", f"its parent {parent!r} is singular (zero "

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import fnmatch
-import json
 import os
 from typing import List, Sequence
 
@@ -16,12 +15,11 @@ def is_selftest_manifest(path: str) -> bool:
     scene: batch and validate pass over it."""
     if os.path.basename(path) != SELFTEST_MANIFEST:
         return False
+    from .errors import MaxpathError
+    from .jsonfiles import read_json_file
     try:
-        if os.path.getsize(path) > 16 << 20:
-            return False
-        with open(path, encoding="utf-8") as fh:
-            doc = json.load(fh)
-    except (OSError, ValueError, RecursionError):
+        doc = read_json_file(path, "self-test manifest", limit=16 << 20)
+    except MaxpathError:
         return False
     return isinstance(doc, dict) and "maxpath_selftest" in doc and "maxpath" not in doc
 

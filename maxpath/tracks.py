@@ -49,6 +49,8 @@ def from_evaluation(ev, label: str) -> TrackSet:
     parent scale)."""
     tracks = {}
     for n, m in list(ev.objects.items()) + list(ev.nodes.items()):
-        _, rot, _ = split_rows(m.rotations)
+        # the world's rows, decomposed as the readers decompose a file's matrices: a mirrored
+        # object (a negative local scale) is the same proper rotation on both sides
+        _, rot, _ = split_rows(m.matrices[:, :3])
         tracks[n] = Track(m.frames, m.positions, rot)
     return TrackSet(label, ev.scene.units.meters_per_unit, tracks, ev.fps)

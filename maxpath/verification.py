@@ -2,7 +2,6 @@
 ``reference`` blocks)."""
 from __future__ import annotations
 
-import json
 import os
 import platform
 from dataclasses import dataclass, field
@@ -290,11 +289,13 @@ def _manifest(folder: str) -> Optional[dict]:
     path = os.path.join(folder, SELFTEST_MANIFEST)
     if not os.path.isfile(path):
         return None
+    from .errors import MaxpathError
+    from .jsonfiles import read_json_file
     try:
-        with open(path, "rb") as fh:
-            doc = json.loads(fh.read().decode("utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as e:
-        raise SceneError(f"not a readable self-test manifest ({e})", "", path) from None
+        doc = read_json_file(path, "self-test manifest")
+    except MaxpathError as e:
+        why = str(e).split(": ", 2)[-1]
+        raise SceneError(f"not a readable self-test manifest ({why})", "", path) from None
     if not isinstance(doc, dict) or not isinstance(doc.get("cases"), list):
         raise SceneError("not a self-test manifest: expected an object with a \"cases\" list", "", path)
     return doc

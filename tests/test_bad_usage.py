@@ -22,7 +22,7 @@ def one_line(p, *fragments):
     assert p.returncode == 2, (p.returncode, p.stderr)
     if p.args[3] == "validate":  # its results (the problems) go to stdout, its tally to stderr
         lines = p.stdout.strip().splitlines()
-        assert len(lines) == 1 and p.stderr.strip().endswith("have problems"), p.stdout + p.stderr
+        assert len(lines) == 1 and p.stderr.strip().endswith(("have problems", "has problems")), p.stdout + p.stderr
         lines = ["maxpath: error: " + lines[0]]
     else:
         lines = p.stderr.strip().splitlines()

@@ -105,9 +105,11 @@ def test_a_batch_onto_a_full_disk_leaves_only_complete_recorded_outputs(tmp_path
     assert "internal error" not in err and "Traceback" not in err
     assert not [n for n in left if ".maxpath-" in n and n.endswith(".tmp.usda")], left
     record = json.loads(left.get("out/.maxpath-batch.json", b"{}"))
+    # the record itself may not fit: then batch says so, and the next run converts those again
+    unrecorded = "the batch record could not be written" in err
     for name, data in left.items():
-        if name.endswith(".usda") and data != OLD:  # a complete output, and recorded
+        if name.endswith(".usda") and data != OLD:  # a complete output, recorded unless said
             assert data.startswith(b"#usda 1.0") and data.rstrip().endswith(b")") or b"}" in data[-4:]
-            assert os.path.relpath(name, "out") in record, (name, sorted(record))
+            assert unrecorded or os.path.relpath(name, "out") in record, (name, sorted(record))
     if left.get("out/shot0.usda") == OLD:  # not converted: never recorded as if it were
         assert "shot0.usda" not in record

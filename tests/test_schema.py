@@ -100,6 +100,7 @@ BEYOND_JSON_SCHEMA = (
     "names both a node and an object", "near (", "field of view", "tangent length >= 0",
     # version 3: references between entities, and what a whole list or constraint must hold
     "no node or object named", "looks at itself", "is a target twice", "must inherit every axis",
+    "levels of parents deep",
 )
 
 

@@ -517,8 +517,10 @@ def _camera(v, ptr, ctx, tb):
                          f.at("far" if far is None else "near"))
     if near is not None and near >= far:
         raise SceneError(f"near ({near:g}) must be less than far ({far:g})", f.at("near"))
+    # maxpath rules: beyond these, the outputs' lenses overflow (a focal length, an aperture)
     return Camera(fov, f.opt("fov_type", "horizontal", choice, FOV_TYPES),
-                  f.opt("aspect", 1.3333333, positive), f.opt("film_width_mm", 36.0, positive),
+                  f.opt("aspect", 1.3333333, within(1e-6, 1e6, "an aspect from 1e-6 to 1e6")),
+                  f.opt("film_width_mm", 36.0, within(1e-3, 1e6, "a film width from 0.001 to 1e6 mm")),
                   near, far, f.opt("target_distance", None, positive))
 
 

@@ -60,6 +60,10 @@ SAMPLED_TRACKS = {"local_rotation": ("quaternions", "q"), "local_scale": ("vecto
                   "rotation": ("quaternions", "q"), "scale": ("vectors", "v")}
 
 
+NUMBER_TEXT = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+INTEGER_TEXT = re.compile(r"[0-9]+")
+
+
 class _Converter:
     def __init__(self):
         self.locations: Dict[str, str] = {}
@@ -67,10 +71,11 @@ class _Converter:
     # -- value conversion --------------------------------------------------------------------------
     @staticmethod
     def _number(text: str, where: str):
-        try:
-            return float(text)
-        except ValueError:
-            raise SceneError(f"expected a number, got {text.strip()!r}", where) from None
+        # ASCII decimal notation only, as JSON and XML Schema's xs:double write it: Python's
+        # float() also takes '１', '٣', '1_0' and 'infinity', which no exporter means
+        if not NUMBER_TEXT.fullmatch(text.strip()):
+            raise SceneError(f"expected a number, got {text.strip()[:40]!r}", where)
+        return float(text)
 
     def _numbers(self, text: str, where: str) -> List[float]:
         return [self._number(t, where) for t in (text or "").split()]
@@ -88,7 +93,7 @@ class _Converter:
         if kind == VECTOR:
             return self._numbers(text, where)
         if kind == AXIS:
-            return int(text) if text.strip().isdigit() else text.strip()
+            return int(text) if INTEGER_TEXT.fullmatch(text.strip()) else text.strip()
         if kind == BOOLS:
             return [self._attr(BOOL, t, where) for t in text.split()]
         return text
@@ -136,7 +141,7 @@ class _Converter:
         tree: dict = {}
         for k, v in el.attrib.items():
             if k == "version":
-                tree["maxpath"] = int(v) if v.strip().isdigit() else v
+                tree["maxpath"] = int(v) if INTEGER_TEXT.fullmatch(v.strip()) else v
             else:
                 tree[k] = v
         self._mark("", path)

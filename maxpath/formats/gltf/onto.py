@@ -321,6 +321,7 @@ def write_asset(asset: GltfModel, nodes: Sequence[Tuple[int, BakedNode]], frames
         # local axes are kept): diff compares only those, read back the way they were written
         animation["extras"]["maxpath"]["nodes"] = {str(i): {"name": n.name, "camera": n.camera is not None}
                                                    for i, n in nodes}
+        animation["extras"]["maxpath"]["local_axes"] = options.for_format(GltfOptions).local_axes
         _place_clip(doc, animation, clip)
         uses_pointer(doc)
     blob = blob + b.blob()

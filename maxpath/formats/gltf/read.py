@@ -77,11 +77,15 @@ def read_tracks(path: str, frames=None):
         # the clip maxpath wrote into: the one with its record, else one called maxpath, else the first
         anim = next((a for a in anims if isinstance(a.get("extras"), dict) and "maxpath" in a["extras"]),
                     next((a for a in anims if a.get("name") == "maxpath"), anims[0] if anims else None))
-        meta = ((anim or {}).get("extras", {}).get("maxpath")
-                or doc.get("asset", {}).get("extras", {}).get("maxpath", {}))
+        asset_meta = (doc.get("asset", {}).get("extras") or {}).get("maxpath") or {}
+        meta = (anim or {}).get("extras", {}).get("maxpath") or asset_meta
+        # --local-axes keep: the non-camera nodes' local axes are 3ds Max's (none turned)
+        turned = (meta.get("local_axes") or asset_meta.get("local_axes") or "convert") != "keep"
         fps, first = float(meta.get("fps", 30.0)), float(meta.get("first_frame", 0.0))
         chans: dict = {}
         for ch in (anim or {}).get("channels", []):
+            if ch["target"].get("node") is None:
+                continue  # a KHR_animation_pointer channel (a camera's fov): not a transform
             s = (anim or {})["samplers"][ch["sampler"]]
             t = _accessor(doc, buffers, s["input"])[:, 0]
             v = _accessor(doc, buffers, s["output"])
@@ -159,7 +163,7 @@ def read_tracks(path: str, frames=None):
         node = nodes[i]
         w = world(i)
         # cameras keep their local axes (semantics.md section 11); other nodes had them turned
-        basis = OutputBasis("y", not cameras.get(i, "camera" in node), 1.0)
+        basis = OutputBasis("y", turned and not cameras.get(i, "camera" in node), 1.0)
         pos, lin = output_to_world(w[:, 3, :3], w[:, :3, :3], basis)
         _, rot, _ = split_rows(lin)
         written = t * fps + first

@@ -208,6 +208,9 @@ def check_record(rec, where: str, fail) -> None:
     nodes = rec.get("nodes")
     if nodes is not None and not isinstance(nodes, dict):
         fail(f"{where}.nodes", "expected an object")
+    axes = rec.get("local_axes")
+    if axes is not None and axes not in ("convert", "keep"):
+        fail(f"{where}.local_axes", "expected \"convert\" or \"keep\"")
     role = rec.get("role")
     if role is not None and not isinstance(role, str):
         fail(f"{where}.role", "expected a string")

@@ -74,7 +74,8 @@ def build(data: BakeData, options, bin_uri=None):
     src = os.path.basename(data.source_file) if data.source_file else "scene"
     doc = {
         "asset": {"version": "2.0", "generator": f"maxpath {__version__}",
-                  "extras": {"maxpath": {"source": src}}},
+                  # how non-camera nodes' local axes were written: diff reads them back that way
+                  "extras": {"maxpath": {"source": src, "local_axes": opts.local_axes}}},
         "scene": 0,
         "scenes": [{"name": "maxpath", "nodes": [0]}],
         "nodes": nodes,
