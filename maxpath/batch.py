@@ -12,6 +12,7 @@ import hashlib
 import json
 import os
 import re
+import shutil
 import signal
 import threading
 import time
@@ -269,10 +270,13 @@ def find_orphans(out_dir: str) -> List[Tuple[str, str]]:
 def prune(out_dir: str, orphans: Sequence[Tuple[str, str]]) -> List[str]:
     """Remove the orphaned outputs (and their entries in every record); return those removed.
     Only files a record says maxpath wrote are ever removed."""
+    from .formats.usd import clips_folder, is_clips_folder
     removed = []
     for output, _ in orphans:
         with contextlib.suppress(FileNotFoundError):
             os.remove(output)
+        if is_clips_folder(clips_folder(output)):  # a long USD bake's value clips go with it
+            shutil.rmtree(clips_folder(output), ignore_errors=True)
         removed.append(output)
     gone = {os.path.relpath(o, out_dir) for o in removed}
     for path in _record_files(out_dir):

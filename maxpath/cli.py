@@ -122,6 +122,8 @@ def option_for(cls, name: str, **extra):
         kw["metavar"] = meta["metavar"]
     if "choices" in meta:  # USD spells its up axis "Y": either case
         kw["type"] = click.Choice(list(meta["choices"]), case_sensitive=False)
+    elif "minimum" in meta:
+        kw["type"] = click.IntRange(meta["minimum"])
     elif isinstance(f.default, bool) and "/" not in meta["cli"]:
         kw["is_flag"] = True
         kw["show_default"] = False

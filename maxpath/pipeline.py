@@ -16,7 +16,7 @@ The asset modes (:mod:`maxpath.assets`) run the same steps with the user's asset
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -30,6 +30,7 @@ from .convert import OutputBasis, world_to_output
 from .diagnostics import Diagnostic
 from .errors import OutputError
 from .formats import Format, check_options, format_for
+from .formats.base import ChunksDisagree
 from .model import Camera, Node, Scene, SceneObject
 from .options import BakeOptions
 from .paths import prepare_paths
@@ -427,6 +428,11 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
     for written in format_.family.written_files(output, format_.name, options):
         check_target(written, [scene.file] if scene.file else [])
     sc = scope(scene, options, format_)
+    chunk = format_.family.chunk_frames(options, len(sc.layout), len(sc.timeline.frames))
+    if chunk:
+        report = _bake_in_chunks(scene, output, options, format_, sc, chunk, progress, check)
+        if report is not None:
+            return report
     if worker is None:
         worker = sc.samples >= WORKER_MIN_SAMPLES
     if format_.family.streams and worker and worker_available():
@@ -440,6 +446,57 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
     write(data, output, format_, options)
     return BakeReport(output, format_.name, len(data.objects), len(data.frames), data.warnings,
                       sum(n.kind == "computed" for n in data.nodes))
+
+
+def _merged(warnings: List[Diagnostic]) -> List[Diagnostic]:
+    """One warning per (code, entity, message) across chunks, their frames joined."""
+    out: dict = {}
+    for w in warnings:
+        key = (w.code, w.entity, w.message, w.file)
+        if key in out:
+            prev = out[key]
+            frames = ", ".join(f for f in (prev.frames, w.frames) if f)
+            out[key] = Diagnostic(w.code, w.message, w.entity, frames or None, w.file)
+        else:
+            out[key] = w
+    return list(out.values())
+
+
+def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Format, sc: BakeScope,
+                    chunk: int, progress: Progress, check: Check) -> Optional[BakeReport]:
+    """A writer that takes the bake in chunks of frames (USD value clips): each chunk is made
+    (every step but write) and handed over, then released, so memory is that of one chunk.
+    Each chunk holds the first frame of the next as well (the writer's clips interpolate to
+    it). None when the writer cannot take this bake in chunks (it is then written whole)."""
+    t = sc.timeline
+    n = len(t.frames)
+    starts = list(range(0, n - 1, chunk))
+    found: List[Diagnostic] = []
+    counts = {"objects": 0, "nodes": 0}
+
+    def chunks():
+        for k, lo in enumerate(starts):
+            hi = min(lo + chunk, n - 1) + 1
+            part = replace(sc, timeline=Timeline(t.frames[lo:hi], t.out_frames[lo:hi], t.out_fps,
+                                                 t.warnings if k == 0 else ()))
+            data = prepare(scene, options, format_, None, part)
+            found.extend(data.warnings)
+            counts["objects"] = len(data.objects)
+            counts["nodes"] = sum(node.kind == "computed" for node in data.nodes)
+            if progress:
+                progress("evaluating", k + 1, len(starts))
+            yield data
+        if check:
+            check(_merged(found))
+        if progress:
+            progress("writing", 0, 1)
+    try:
+        format_.writer().write_chunks(chunks(), output, format_.name, options, t.out_frames)
+    except ChunksDisagree:
+        return None
+    except OSError as e:
+        raise OutputError(f"{output}: cannot write: {e.strerror or e}") from None
+    return BakeReport(output, format_.name, counts["objects"], n, _merged(found), counts["nodes"])
 
 
 def write(data: BakeData, output: str, fmt: Format, options: BakeOptions) -> None:

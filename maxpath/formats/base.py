@@ -11,6 +11,11 @@ from typing import Callable, Optional, Tuple
 # dataclass costs a compile of its generated methods (maxpath --help stays as fast as it was).
 
 
+class ChunksDisagree(Exception):
+    """A chunked writer (USD value clips) met two chunks that need different structures (a
+    node's ops): the bake is written whole instead."""
+
+
 class AssetMode:
     """The motion onto the user's own file of the family (output.md: override and onto modes)."""
     __slots__ = ("name", "options", "accepts", "module", "writes", "contradictions")
@@ -32,13 +37,13 @@ class AssetMode:
 class Family:
     """One format family: USD or glTF."""
     __slots__ = ("name", "formats", "options", "title", "basis", "streams", "sheared_local",
-                 "asset_mode", "only_for", "_side_files")
+                 "asset_mode", "only_for", "_side_files", "_chunking")
 
     def __init__(self, name: str, formats: Tuple[Tuple[str, str], ...], options: type, title: str,
                  basis: Callable, streams: bool, sheared_local: str,
                  asset_mode: Optional[AssetMode] = None,
                  only_for: Tuple[Tuple[str, Tuple[str, ...]], ...] = (),
-                 side_files: Optional[Callable] = None):
+                 side_files: Optional[Callable] = None, chunking: Optional[Callable] = None):
         self.name = name                    # "usd": the package maxpath.formats.usd
         self.formats = formats              # (extension, description)
         self.options = options              # the writer's typed options (a frozen dataclass)
@@ -50,6 +55,12 @@ class Family:
         self.asset_mode = asset_mode
         self.only_for = only_for            # option field -> the extensions it applies to
         self._side_files = side_files       # (target, fmt, options) -> the other files written
+        self._chunking = chunking           # (options, nodes, frames) -> frames per chunk, or None
+
+    def chunk_frames(self, options, nodes: int, frames: int) -> Optional[int]:
+        """Frames per chunk when the writer takes the bake in chunks of frames (its module's
+        ``write_chunks``), or None for one piece."""
+        return self._chunking(options, nodes, frames) if self._chunking else None
 
     def written_files(self, target: str, fmt: str, options) -> Tuple[str, ...]:
         """Every file a bake to ``target`` writes: the target, and any side file (a .gltf's

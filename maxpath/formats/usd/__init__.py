@@ -3,6 +3,7 @@ writer, reader and override-mode modules import pxr)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 from ...options import opt
 from ..base import AssetMode, Family
@@ -15,6 +16,10 @@ class UsdOptions:
                        cli="--up-axis", choices=("z", "y"))
     xform: str = opt("ops", "USD: translate/orient/scale ops, or one matrix op.", cli="--xform",
                      choices=("ops", "matrix"))
+    clip_frames: Optional[int] = opt(None, "USD: write the time samples as value clips of N frames "
+                                     "each, saved as they are made (0: one layer; default: clips "
+                                     "of about 10^6 samples once a bake has over 2x10^6).",
+                                     cli="--clip-frames", metavar="N", minimum=0)
 
 
 @dataclass(frozen=True)
@@ -30,6 +35,40 @@ def basis(options: UsdOptions, meters_per_unit: float):
     change (output.md): (basis, meters per output unit)."""
     from ...convert import OutputBasis  # numpy: off the command line's start-up path
     return OutputBasis(options.up_axis, False, 1.0), meters_per_unit
+
+
+# a bake of more samples than this (nodes x frames) is written as value clips by default, each
+# clip holding about CLIP_SAMPLES (pxr holds a layer in memory until it saves it: ~0.4 kB each)
+CLIP_AUTO_SAMPLES = 2_000_000
+CLIP_SAMPLES = 1_000_000
+
+
+def chunking(options, nodes: int, frames: int) -> Optional[int]:
+    """Frames per value clip for a bake of ``nodes`` prims x ``frames`` (None: one layer)."""
+    n = options.for_format(UsdOptions).clip_frames
+    if n == 0:
+        return None
+    if n is None:
+        if nodes * frames <= CLIP_AUTO_SAMPLES:
+            return None
+        n = max(100, CLIP_SAMPLES // max(nodes, 1))
+    return n if frames > n + 1 else None
+
+
+MANIFEST = "manifest.usda"  # in a clips folder, beside clip_0000.usdc, clip_0001.usdc, ...
+
+
+def clips_folder(target: str) -> str:
+    """Where a bake written as value clips keeps them: ``shot.usda`` -> ``shot.clips``."""
+    import os
+    return os.path.splitext(target)[0] + ".clips"
+
+
+def is_clips_folder(folder: str) -> bool:
+    """A folder maxpath wrote: only its manifest and clip layers (never a user's folder)."""
+    import os
+    return os.path.isdir(folder) and all(
+        n == MANIFEST or (n.startswith("clip_") and n.endswith(".usdc")) for n in os.listdir(folder))
 
 
 def contradictions(fmt: str, options: OverOptions):
@@ -48,6 +87,7 @@ FAMILY = Family(
     basis=basis,
     streams=True,
     sheared_local="matrix",
+    chunking=chunking,
     asset_mode=AssetMode("over", OverOptions, accepts=(), module="maxpath.formats.usd.over",
                          writes="a USD layer (.usda, .usdc or .usdz)",
                          contradictions=contradictions),

@@ -12,14 +12,17 @@ import os
 from pxr import Sdf, Tf, UsdUtils
 
 from ...errors import OutputError
-from .diagnostics import tf_detail
+from .diagnostics import captured, tf_detail
 
 
 def create_package(layer: str, package: str, target: str) -> None:
     """Package ``layer`` (and what it uses) into ``package`` (a temporary name); errors name
     ``target``, the file the user asked for."""
     try:
-        ok = UsdUtils.CreateNewUsdzPackage(layer, package)
+        # the packager's own reports (it resolves value clips from another anchor, and says
+        # so, yet packs them) are not the user's business: the package is checked below
+        with captured([], package):
+            ok = UsdUtils.CreateNewUsdzPackage(layer, package)
     except Tf.ErrorException as e:
         raise OutputError(f"{target}: USD could not write the package: "
                           f"{tf_detail(e, package, target)}") from None
@@ -27,6 +30,12 @@ def create_package(layer: str, package: str, target: str) -> None:
         raise OutputError(f"{target}: could not package the .usdz")
     if not _complete(package):
         raise OutputError(f"{target}: cannot write: {_why_incomplete(package, layer)}")
+    clips = os.path.splitext(layer)[0] + ".clips"  # value clips (clips.py): all of them inside
+    if os.path.isdir(clips):
+        inside = set(Sdf.ZipFile.Open(package).GetFileNames())
+        missing = [n for n in os.listdir(clips) if f"{os.path.basename(clips)}/{n}" not in inside]
+        if missing:
+            raise OutputError(f"{target}: USD left {len(missing)} value clips out of the package")
 
 
 def _complete(package: str) -> bool:
@@ -40,6 +49,7 @@ def _complete(package: str) -> bool:
     names = zf.GetFileNames()
     if not names:
         return False
+
     for name in names:
         info = zf.GetFileInfo(name)
         if info.dataOffset + info.size > size:

@@ -142,7 +142,9 @@ def lens_unit_mm(meters_per_unit: float) -> float:
     return 100.0 * meters_per_unit
 
 
-def _author_camera(layer, prim, node: BakedNode, times, meters_per_unit: float):
+def _author_camera(layer, prim, node: BakedNode, times, meters_per_unit: float, declare: bool = False):
+    """The camera's attributes; ``declare``: the focal length declared only (value clips hold
+    its samples)."""
     cam = node.camera
     assert cam is not None  # called for camera nodes
     unit = lens_unit_mm(meters_per_unit)
@@ -150,7 +152,9 @@ def _author_camera(layer, prim, node: BakedNode, times, meters_per_unit: float):
     attr_spec(prim, "horizontalAperture", T.Float).default = float(cam.horizontal_aperture / unit)
     attr_spec(prim, "verticalAperture", T.Float).default = float(cam.vertical_aperture / unit)
     a = attr_spec(prim, "focalLength", T.Float)
-    if cam.animated:
+    if declare:
+        pass
+    elif cam.animated:
         author_samples(layer, a.path, times, map(float, cam.focal_length / unit))
     else:
         a.default = float(cam.focal_length[0] / unit)
@@ -158,9 +162,12 @@ def _author_camera(layer, prim, node: BakedNode, times, meters_per_unit: float):
         attr_spec(prim, "clippingRange", T.Float2).default = Gf.Vec2f(float(cam.near), float(cam.far))
 
 
-def build_layer(layer, data: BakeData, options) -> None:
-    """Author the whole stage into ``layer``."""
-    times = [float(f) for f in data.frames]
+def build_layer(layer, data: BakeData, options, declare_only: bool = False,
+                all_frames: Optional[np.ndarray] = None, clips: Optional[dict] = None) -> None:
+    """Author the whole stage into ``layer``. ``declare_only`` (value clips, clips.py): the
+    prims and static attributes, the animated ones declared without values; ``all_frames``
+    the whole bake's frames, of which ``data`` holds the first chunk; ``clips`` recorded."""
+    times = [float(f) for f in (data.frames if all_frames is None else all_frames)]
     root = layer.pseudoRoot
     layer.defaultPrim = "World"
     layer.startTimeCode = times[0]
@@ -169,9 +176,11 @@ def build_layer(layer, data: BakeData, options) -> None:
     layer.framesPerSecond = data.fps
     src = os.path.basename(data.source_file) if data.source_file else "scene"
     layer.documentation = f"Baked by maxpath {__version__} from {src}"
-    step = float(data.frames[1] - data.frames[0]) if len(data.frames) > 1 else 1.0
-    layer.customLayerData = {"maxpath": {"version": __version__, "source": src,
-                                         "sampling": sampling_info(times, step, data)}}
+    step = float(times[1] - times[0]) if len(times) > 1 else 1.0
+    record = {"version": __version__, "source": src, "sampling": sampling_info(times, step, data)}
+    if clips:
+        record["clips"] = clips
+    layer.customLayerData = {"maxpath": record}
     root.SetInfo("upAxis", data.up_axis)
     root.SetInfo("metersPerUnit", float(data.meters_per_unit))
     with Sdf.ChangeBlock():
@@ -190,17 +199,40 @@ def build_layer(layer, data: BakeData, options) -> None:
             prim.SetInfo("displayName", node.name)
             # a nested dictionary: Usd reads it as GetCustomDataByKey("maxpath:sourceName")
             prim.SetInfo("customData", {"maxpath": {"sourceName": node.name, "role": node.kind}})
-            order = author_xform(layer, prim, node, times, options.for_format(UsdOptions).xform)
+            xform = options.for_format(UsdOptions).xform
+            if declare_only:
+                order = list(xform_ops(node, xform))
+                for op in order:
+                    attr_spec(prim, op, OP_TYPES[op])
+            else:
+                order = author_xform(layer, prim, node, times, xform)
             a = attr_spec(prim, "xformOpOrder", T.TokenArray, uniform=True)
             a.default = Vt.TokenArray(order)
             if node.camera is not None:
-                _author_camera(layer, prim, node, times, data.meters_per_unit)
+                _author_camera(layer, prim, node, times, data.meters_per_unit, declare=declare_only)
             specs[i] = prim
         if data.paths:
-            _author_paths(layer, world, "Paths", data, times)
+            _author_paths(layer, world, "Paths", data, times, declare=declare_only)
 
 
-def _author_paths(layer, world, scope_name, data, times):
+def xform_ops(node: BakedNode, xform: str):
+    """The ops of a node as author_xform writes them (the value clips declare the same)."""
+    if xform == "matrix" or node.sheared:
+        return ("xformOp:transform",)
+    return ("xformOp:translate", "xformOp:orient") + (("xformOp:scale",) if node.has_scale else ())
+
+
+OP_TYPES = {"xformOp:transform": T.Matrix4d, "xformOp:translate": T.Double3,
+            "xformOp:orient": T.Quatd, "xformOp:scale": T.Double3}
+
+
+def _author_paths(layer, world, scope_name, data, times, declare: bool = False,
+                  only_animated: bool = False):
+    """The path shapes under ``world``. ``declare``: animated points declared only;
+    ``only_animated`` (a clip layer, its manifest): overs of the animated paths' points."""
+    if only_animated:
+        _author_animated_paths(layer, world.path.AppendChild(scope_name), data, times, declare)
+        return
     scope = Sdf.PrimSpec(world, scope_name, Sdf.SpecifierDef, "Xform")
     names = legal_names([p.name for p in data.paths])
     for k, path in enumerate(data.paths):
@@ -215,6 +247,8 @@ def _author_paths(layer, world, scope_name, data, times):
         attr_spec(prim, "curveVertexCounts", T.IntArray).default = Vt.IntArray([pts.shape[1]])
         points = attr_spec(prim, "points", T.Point3fArray)
         extent = attr_spec(prim, "extent", T.Float3Array)
+        if path.animated and declare:
+            continue
         if path.animated:
             for t, p in zip(times, pts, strict=True):
                 layer.SetTimeSample(points.path, t, Vt.Vec3fArray.FromNumpy(p.astype(np.float32)))
@@ -222,6 +256,22 @@ def _author_paths(layer, world, scope_name, data, times):
         else:
             points.default = Vt.Vec3fArray.FromNumpy(pts[0].astype(np.float32))
             extent.default = _extent(pts[0])
+
+
+def _author_animated_paths(layer, scope_path, data, times, declare: bool) -> None:
+    names = legal_names([p.name for p in data.paths])
+    for k, path in enumerate(data.paths):
+        if not path.animated:
+            continue
+        prim = Sdf.CreatePrimInLayer(layer, scope_path.AppendChild(names[k]))
+        prim.specifier = Sdf.SpecifierOver
+        points = attr_spec(prim, "points", T.Point3fArray)
+        extent = attr_spec(prim, "extent", T.Float3Array)
+        if declare:
+            continue
+        for t, p in zip(times, _bezier_vertices(path.controls, path.closed), strict=True):
+            layer.SetTimeSample(points.path, t, Vt.Vec3fArray.FromNumpy(p.astype(np.float32)))
+            layer.SetTimeSample(extent.path, t, _extent(p))
 
 
 def _extent(p):
@@ -236,6 +286,22 @@ def _bezier_vertices(controls: np.ndarray, closed: bool) -> np.ndarray:
     if closed:
         return body
     return np.concatenate([body, controls[:, -1:, 3]], axis=1)
+
+
+def write_chunks(chunks, target: str, fmt: str, options, frames: np.ndarray) -> None:
+    """A long bake as value clips (clips.py): ``chunks`` yields each chunk's BakeData."""
+    from .clips import write_clipped
+    with atomic_outputs(target) as (tmp,):
+        if fmt == "usdz":
+            workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
+            try:
+                inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
+                write_clipped(chunks, inner, inner, options, frames)
+                create_package(inner, tmp, target)
+            finally:
+                shutil.rmtree(workdir, ignore_errors=True)
+        else:
+            write_clipped(chunks, target, tmp, options, frames)
 
 
 def write(data: BakeData, target: str, fmt: str, options) -> None:

@@ -1,0 +1,187 @@
+"""A long USD bake as value clips: the time samples in clip layers of a chunk of frames each,
+saved as they are made, so that memory stays bounded by one chunk.
+
+pxr holds a whole layer in memory until it saves it: a bake of 10^7 object-frames in one layer
+peaks near 4 GB. As clips, the output is the file asked for (``shot.usda``: the prims, their
+static attributes, the declarations of the animated ones, and the clip set on ``/World``) and a
+folder beside it (``shot.clips/``: ``manifest.usda``, the attributes the clips animate, and
+``clip_0000.usdc``, ``clip_0001.usdc``... one chunk of frames each). Clients open ``shot.usda``
+as usual; pxr loads a clip only when a time inside it is asked for.
+
+Each clip holds its chunk's frames and the first frame of the next chunk, so that between the
+last sample of a clip and the next clip's first, values interpolate exactly as in one layer. A
+node's ops must be the same in every chunk (its xformOpOrder is one list); a chunk that would
+need others (a scale appearing, a shear) raises :class:`ChunksDisagree` and the bake is written
+as one layer instead.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+import shutil
+from typing import Iterator, List, Optional
+
+import numpy as np
+from pxr import Sdf, Tf, Vt
+
+from ...bakedata import BakeData, BakedNode
+from ...errors import OutputError
+from ..base import ChunksDisagree
+from . import MANIFEST, UsdOptions, clips_folder, is_clips_folder
+from .diagnostics import tf_detail
+from .write import (OP_TYPES, T, _author_paths, attr_spec, build_layer, lens_unit_mm, local_matrices,
+                    prim_name, unique_name, xform_ops)
+
+CLIP_SET = "default"
+
+
+def _samples(node: BakedNode, op: str):
+    if op == "xformOp:transform":
+        return Vt.Matrix4dArray.FromNumpy(local_matrices(node))
+    if op == "xformOp:translate":
+        return Vt.Vec3dArray.FromNumpy(np.ascontiguousarray(node.translations))
+    if op == "xformOp:orient":  # GfQuatd's memory layout is (x, y, z, w), maxpath's order
+        return Vt.QuatdArray.FromNumpy(np.ascontiguousarray(node.quaternions))
+    return Vt.Vec3dArray.FromNumpy(np.ascontiguousarray(node.scale_rows()))
+
+
+class _Structure:
+    """What every chunk must agree on: each node's name, parent, ops and camera; the paths."""
+
+    def __init__(self, data: BakeData, xform: str):
+        self.xform = xform
+        self.nodes = [(n.name, n.kind, n.parent, xform_ops(n, xform), n.camera is not None)
+                      for n in data.nodes]
+        self.paths = [(p.name, p.animated) for p in data.paths]
+
+    def same(self, data: BakeData) -> bool:
+        return _Structure(data, self.xform).__dict__ == self.__dict__
+
+
+def _prim_paths(data: BakeData) -> List[Sdf.Path]:
+    """The prim path of every node, named as build_layer names them."""
+    paths: List[Sdf.Path] = []
+    taken: dict = {None: {"Paths"} if data.paths else set()}
+    for node in data.nodes:
+        parent = Sdf.Path("/World") if node.parent is None else paths[node.parent]
+        name = unique_name(prim_name(node.name), taken.setdefault(node.parent, set()))
+        paths.append(parent.AppendChild(name))
+    return paths
+
+
+def write_clip(data: BakeData, path: str, paths: List[Sdf.Path], structure: _Structure,
+               target: str) -> None:
+    """One chunk's time samples, every animated attribute, saved and released."""
+    times = [float(f) for f in data.frames]
+    try:
+        layer = Sdf.Layer.CreateNew(path)
+        if layer is None:
+            raise OutputError(f"{target}: USD cannot create the clip {os.path.basename(path)}")
+        with Sdf.ChangeBlock():
+            for node, prim_path, (_, _, _, ops, camera) in zip(data.nodes, paths, structure.nodes,
+                                                               strict=True):
+                prim = Sdf.CreatePrimInLayer(layer, prim_path)
+                prim.specifier = Sdf.SpecifierOver
+                for op in ops:
+                    a = attr_spec(prim, op, OP_TYPES[op])
+                    for t, v in zip(times, _samples(node, op), strict=True):
+                        layer.SetTimeSample(a.path, t, v)
+                if camera:
+                    assert node.camera is not None
+                    a = attr_spec(prim, "focalLength", T.Float)
+                    unit = lens_unit_mm(data.meters_per_unit)
+                    focal = np.broadcast_to(node.camera.focal_length, (len(times),)) / unit
+                    for t, f in zip(times, focal, strict=True):
+                        layer.SetTimeSample(a.path, t, float(f))
+            if any(p.animated for p in data.paths):
+                world = Sdf.CreatePrimInLayer(layer, Sdf.Path("/World"))
+                world.specifier = Sdf.SpecifierOver
+                _author_paths(layer, world, "Paths", data, times, only_animated=True)
+        if not layer.Save():
+            raise OutputError(f"{target}: USD could not save the clip {os.path.basename(path)}")
+    except Tf.ErrorException as e:
+        raise OutputError(f"{target}: USD could not write a clip: {tf_detail(e, path, target)}") from None
+
+
+def write_manifest(path: str, paths: List[Sdf.Path], structure: _Structure, data: BakeData) -> None:
+    """The attributes the clips animate, declared (pxr reads no clip to learn them)."""
+    layer = Sdf.Layer.CreateNew(path)
+    with Sdf.ChangeBlock():
+        for prim_path, (_, _, _, ops, camera) in zip(paths, structure.nodes, strict=True):
+            prim = Sdf.CreatePrimInLayer(layer, prim_path)
+            prim.specifier = Sdf.SpecifierOver
+            for op in ops:
+                attr_spec(prim, op, OP_TYPES[op])
+            if camera:
+                attr_spec(prim, "focalLength", T.Float)
+        if any(p.animated for p in data.paths):
+            world = Sdf.CreatePrimInLayer(layer, Sdf.Path("/World"))
+            world.specifier = Sdf.SpecifierOver
+            _author_paths(layer, world, "Paths", data, [], only_animated=True, declare=True)
+    layer.Save()
+
+
+def write_top(path: str, first: BakeData, options, frames: np.ndarray, starts: List[float],
+              folder_name: str) -> None:
+    """The file clients open: the prims, static attributes and declarations, the clip set."""
+    layer = Sdf.Layer.CreateNew(path)
+    build_layer(layer, first, options, declare_only=True, all_frames=frames,
+                clips={"count": len(starts), "folder": folder_name})
+    # the clip set, authored in the layer (UsdClipsAPI's fields; no stage is composed here, the
+    # clips are not in place yet): clip k from stage time starts[k], stage time = clip time
+    first_t, last_t = float(frames[0]), float(frames[-1])
+    layer.GetPrimAtPath("/World").SetInfo("clips", {CLIP_SET: {
+        "assetPaths": Sdf.AssetPathArray([f"./{folder_name}/clip_{k:04d}.usdc" for k in range(len(starts))]),
+        "primPath": "/World",
+        "active": Vt.Vec2dArray([(s, k) for k, s in enumerate(starts)]),
+        "times": Vt.Vec2dArray([(first_t, first_t), (last_t, last_t)]),
+        "manifestAssetPath": Sdf.AssetPath(f"./{folder_name}/{MANIFEST}")}})
+    if not layer.Save():
+        raise OutputError(f"{path}: USD could not save the file")
+
+
+def write_clipped(chunks: Iterator[BakeData], target: str, tmp_top: str, options,
+                  frames: np.ndarray) -> None:
+    """Write the clips of every chunk into a temporary folder beside ``target``, the top layer
+    to ``tmp_top``; then move the folder into place (replacing a previous bake's clips only).
+    The caller renames ``tmp_top`` (atomic_outputs)."""
+    folder = clips_folder(target)
+    folder_name = os.path.basename(folder)
+    if os.path.exists(folder) and not (os.path.isdir(folder) and is_clips_folder(folder)):
+        raise OutputError(f"{target}: {folder} exists and is not a clips folder maxpath wrote: "
+                          "refusing to replace it (move it, or bake with --clip-frames 0)")
+    parent = os.path.dirname(os.path.abspath(target))
+    tmp = os.path.join(parent, f".{folder_name}.maxpath-{secrets.token_hex(4)}.tmp")
+    os.mkdir(tmp)
+    try:
+        structure: Optional[_Structure] = None
+        paths: List[Sdf.Path] = []
+        starts: List[float] = []
+        first: Optional[BakeData] = None
+        xform = options.for_format(UsdOptions).xform
+        for k, data in enumerate(chunks):
+            if structure is None:
+                structure, paths, first = _Structure(data, xform), _prim_paths(data), data
+            elif not structure.same(data):
+                raise ChunksDisagree()
+            starts.append(float(data.frames[0]))
+            write_clip(data, os.path.join(tmp, f"clip_{k:04d}.usdc"), paths, structure, target)
+            if k > 0:
+                del data  # each chunk is released once saved
+        assert structure is not None and first is not None
+        write_manifest(os.path.join(tmp, MANIFEST), paths, structure, first)
+        write_top(tmp_top, first, options, frames, starts, folder_name)
+        old = None
+        if os.path.exists(folder):
+            old = os.path.join(parent, f".{folder_name}.maxpath-{secrets.token_hex(4)}.old")
+            os.replace(folder, old)
+        os.replace(tmp, folder)
+        if old:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            shutil.rmtree(tmp)
+        raise
+
+
