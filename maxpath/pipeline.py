@@ -474,12 +474,19 @@ def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Fo
     found: List[Diagnostic] = []
     counts = {"objects": 0, "nodes": 0}
 
-    def chunks():
+    def made():
         for k, lo in enumerate(starts):
             hi = min(lo + chunk, n - 1) + 1
             part = replace(sc, timeline=Timeline(t.frames[lo:hi], t.out_frames[lo:hi], t.out_fps,
                                                  t.warnings if k == 0 else ()))
-            data = prepare(scene, options, format_, None, part)
+            yield prepare(scene, options, format_, None, part)
+
+    # the next chunk is evaluated in a worker process while this one is authored and saved
+    # (one chunk ahead at most: memory stays that of a few chunks)
+    source = made_in_worker(made, ahead=1) if worker_available() else made()
+
+    def chunks():
+        for k, data in enumerate(source):
             found.extend(data.warnings)
             counts["objects"] = len(data.objects)
             counts["nodes"] = sum(node.kind == "computed" for node in data.nodes)

@@ -30,8 +30,8 @@ from ...errors import OutputError
 from ..base import ChunksDisagree
 from . import MANIFEST, UsdOptions, clips_folder, is_clips_folder
 from .diagnostics import tf_detail
-from .write import (OP_TYPES, T, _author_paths, attr_spec, build_layer, lens_unit_mm, local_matrices,
-                    prim_name, unique_name, xform_ops)
+from .write import (OP_TYPES, T, _author_paths, attr_spec, author_samples, build_layer, lens_unit_mm,
+                    local_matrices, prim_name, unique_name, xform_ops)
 
 CLIP_SET = "default"
 
@@ -85,15 +85,13 @@ def write_clip(data: BakeData, path: str, paths: List[Sdf.Path], structure: _Str
                 prim.specifier = Sdf.SpecifierOver
                 for op in ops:
                     a = attr_spec(prim, op, OP_TYPES[op])
-                    for t, v in zip(times, _samples(node, op), strict=True):
-                        layer.SetTimeSample(a.path, t, v)
+                    author_samples(layer, a.path, times, _samples(node, op))
                 if camera:
                     assert node.camera is not None
                     a = attr_spec(prim, "focalLength", T.Float)
                     unit = lens_unit_mm(data.meters_per_unit)
                     focal = np.broadcast_to(node.camera.focal_length, (len(times),)) / unit
-                    for t, f in zip(times, focal, strict=True):
-                        layer.SetTimeSample(a.path, t, float(f))
+                    author_samples(layer, a.path, times, map(float, focal))
             if any(p.animated for p in data.paths):
                 world = Sdf.CreatePrimInLayer(layer, Sdf.Path("/World"))
                 world.specifier = Sdf.SpecifierOver
