@@ -498,7 +498,7 @@ def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Fo
         if progress:
             progress("writing", 0, 1)
     try:
-        format_.writer().write_chunks(chunks(), output, format_.name, options, t.out_frames)
+        format_.family.chunk_writer().write_chunks(chunks(), output, format_.name, options, t.out_frames)
     except ChunksDisagree:
         return None
     except OSError as e:

@@ -103,6 +103,22 @@ def test_the_input_is_never_overwritten(tmp_path):
     assert src.read_bytes() == before
 
 
+def _long_batch_over_old_outputs(tmp_path, end_frame):
+    """8 long scenes, their outputs pre-filled with an older bake, and a batch over them
+    started in a session of its own: (sources, outputs, the process)."""
+    src, out = tmp_path / "src", tmp_path / "out"
+    src.mkdir()
+    out.mkdir()
+    big = open(os.path.join(ROOT, "samples", "aircraft_circuit.json")).read().replace(
+        '"end": 480', f'"end": {end_frame}').replace('"time": 480', f'"time": {end_frame}')
+    for i in range(8):
+        (src / f"s{i:02d}.json").write_text(big)
+        (out / f"s{i:02d}.usdc").write_bytes(b"an older bake")
+    p = subprocess.Popen(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    return src, out, p
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_batch_interrupted_leaves_every_output_untouched_or_complete_and_recorded(tmp_path, sig):
     """Ctrl-C (or SIGTERM) in a batch over outputs that exist already: afterwards each output is
@@ -110,18 +126,7 @@ def test_batch_interrupted_leaves_every_output_untouched_or_complete_and_recorde
     no temporary is left; the exit is 130; the next run converts exactly the others. Whatever
     the moment the signal lands (the test waits for one finished output and one begun)."""
     import json
-    src = tmp_path / "src"
-    src.mkdir()
-    big = open(os.path.join(ROOT, "samples", "aircraft_circuit.json")).read().replace(
-        '"end": 480', '"end": 60000').replace('"time": 480', '"time": 60000')
-    out = tmp_path / "out"
-    out.mkdir()
-    for i in range(8):
-        (src / f"s{i:02d}.json").write_text(big)
-        (out / f"s{i:02d}.usdc").write_bytes(b"an older bake")  # pre-filled outputs
-    p = subprocess.Popen(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         start_new_session=True)
+    src, out, p = _long_batch_over_old_outputs(tmp_path, 60000)
 
     def finished():
         return [n for n in os.listdir(out) if n.endswith(".usdc") and not n.startswith(".")
@@ -161,17 +166,7 @@ def test_batch_killed_outright_leaves_no_partial_file_and_the_next_run_converts_
     complete new one; the outputs that finished are in the record's journal, so the next run
     skips exactly them, and removes the temporaries the killed workers left."""
     import json
-    src = tmp_path / "src"
-    src.mkdir()
-    big = open(os.path.join(ROOT, "samples", "aircraft_circuit.json")).read().replace(
-        '"end": 480', '"end": 40000').replace('"time": 480', '"time": 40000')
-    out = tmp_path / "out"
-    out.mkdir()
-    for i in range(8):
-        (src / f"s{i:02d}.json").write_text(big)
-        (out / f"s{i:02d}.usdc").write_bytes(b"an older bake")
-    p = subprocess.Popen(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    src, out, p = _long_batch_over_old_outputs(tmp_path, 40000)
     journal = out / ".maxpath-batch.journal.jsonl"
     deadline = time.time() + 120
     while time.time() < deadline and p.poll() is None and (

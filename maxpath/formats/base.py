@@ -56,6 +56,7 @@ class Family:
         self.only_for = only_for            # option field -> the extensions it applies to
         self._side_files = side_files       # (target, fmt, options) -> the other files written
         self._chunking = chunking           # (options, nodes, frames) -> frames per chunk, or None
+        #                                     its writer: maxpath.formats.<name>.clips.write_chunks
 
     def chunk_frames(self, options, nodes: int, frames: int) -> Optional[int]:
         """Frames per chunk when the writer takes the bake in chunks of frames (its module's
@@ -70,6 +71,10 @@ class Family:
     def writer(self):
         """The module with ``write(data, target, fmt, options)``."""
         return importlib.import_module(f"maxpath.formats.{self.name}.write")
+
+    def chunk_writer(self):
+        """The module with ``write_chunks(chunks, target, fmt, options, frames)``."""
+        return importlib.import_module(f"maxpath.formats.{self.name}.clips")
 
     def reader(self):
         """The module with ``read_tracks(path, frames)``."""

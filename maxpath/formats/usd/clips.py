@@ -20,6 +20,7 @@ import contextlib
 import os
 import secrets
 import shutil
+import tempfile
 from typing import Iterator, List, Optional
 
 import numpy as np
@@ -29,7 +30,9 @@ from ...bakedata import BakeData, BakedNode
 from ...errors import OutputError
 from ..base import ChunksDisagree
 from . import MANIFEST, UsdOptions, clips_folder, is_clips_folder
+from ...atomic import atomic_outputs
 from .diagnostics import tf_detail
+from .package import create_package
 from .write import (OP_TYPES, T, _author_paths, attr_spec, author_samples, build_layer, lens_unit_mm,
                     local_matrices, prim_name, unique_name, xform_ops)
 
@@ -183,3 +186,16 @@ def write_clipped(chunks: Iterator[BakeData], target: str, tmp_top: str, options
         raise
 
 
+def write_chunks(chunks, target: str, fmt: str, options, frames: np.ndarray) -> None:
+    """A long bake as value clips (clips.py): ``chunks`` yields each chunk's BakeData."""
+    with atomic_outputs(target) as (tmp,):
+        if fmt == "usdz":
+            workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
+            try:
+                inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
+                write_clipped(chunks, inner, inner, options, frames)
+                create_package(inner, tmp, target)
+            finally:
+                shutil.rmtree(workdir, ignore_errors=True)
+        else:
+            write_clipped(chunks, target, tmp, options, frames)

@@ -288,22 +288,6 @@ def _bezier_vertices(controls: np.ndarray, closed: bool) -> np.ndarray:
     return np.concatenate([body, controls[:, -1:, 3]], axis=1)
 
 
-def write_chunks(chunks, target: str, fmt: str, options, frames: np.ndarray) -> None:
-    """A long bake as value clips (clips.py): ``chunks`` yields each chunk's BakeData."""
-    from .clips import write_clipped
-    with atomic_outputs(target) as (tmp,):
-        if fmt == "usdz":
-            workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
-            try:
-                inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
-                write_clipped(chunks, inner, inner, options, frames)
-                create_package(inner, tmp, target)
-            finally:
-                shutil.rmtree(workdir, ignore_errors=True)
-        else:
-            write_clipped(chunks, target, tmp, options, frames)
-
-
 def write(data: BakeData, target: str, fmt: str, options) -> None:
     """Write a .usda/.usdc/.usdz atomically (temporary file beside the target, then rename)."""
     with atomic_outputs(target) as (tmp,):
