@@ -100,12 +100,16 @@ def main(argv=None):
                     help="a Python with bpy installed (default: $BLENDER_PYTHON, else python3)")
     ap.add_argument("--onto", metavar="MODEL", help="also bake onto this glTF model (onto mode)")
     ap.add_argument("--over", metavar="ASSET", help="also bake over this USD stage (override mode)")
+    ap.add_argument("--clip-frames", type=int, metavar="N",
+                    help="also bake .usda as value clips of N frames (a long bake's layout)")
     args = ap.parse_args(argv)
     scenes = args.scenes or sorted(glob.glob(os.path.join(ROOT, "samples", "*.json")))
     with tempfile.TemporaryDirectory() as tmp:
         for s in scenes:
             stem = os.path.splitext(os.path.basename(s))[0]
             runs = [(os.path.join(tmp, f"{stem}.{ext}"), None) for ext in ("usda", "glb")]
+            if args.clip_frames:
+                runs.append((os.path.join(tmp, f"{stem}.clips.usda"), "clips"))
             if args.onto:
                 runs.append((os.path.join(tmp, f"{stem}.onto.glb"), maxpath.AssetTarget("onto", args.onto)))
             if args.over:
@@ -114,6 +118,9 @@ def main(argv=None):
                 scene = maxpath.load_scene(s)
                 if target is None:
                     maxpath.bake(scene, baked)
+                elif target == "clips":
+                    from maxpath.formats.usd import UsdOptions
+                    maxpath.bake(scene, baked, maxpath.BakeOptions(outputs=(UsdOptions(clip_frames=args.clip_frames),)))
                 else:
                     maxpath.bake_onto_asset(scene, baked, target)
                 print(f"{os.path.basename(s)} -> {os.path.basename(baked)}")
