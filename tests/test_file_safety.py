@@ -115,8 +115,16 @@ def _long_batch_over_old_outputs(tmp_path, end_frame):
         (src / f"s{i:02d}.json").write_text(big)
         (out / f"s{i:02d}.usdc").write_bytes(b"an older bake")
     p = subprocess.Popen(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         preexec_fn=_interruptible)
     return src, out, p
+
+
+def _interruptible():
+    """In the child: Ctrl-C as a terminal gives it. A suite run in the background (a CI job,
+    ``cmd &``) inherits SIGINT ignored, and a process that starts with SIGINT ignored keeps it
+    so (POSIX; Python too): the test would then be asking an ignored signal to stop a batch."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
