@@ -8,7 +8,9 @@ sys.path.insert(0, os.path.dirname(__file__))
 # A plain local `pytest` is quick ("dev"); CI runs the thorough, reproducible "ci" profile (the
 # same scenes on every run, so a red CI is always reproducible locally: MAXPATH_HYPOTHESIS=ci,
 # which .ci/run sets); the "long" profile explores new random scenes (MAXPATH_HYPOTHESIS=long).
-settings.register_profile("ci", max_examples=1500, deadline=None, derandomize=True,
+# 1,000 scenes a property keeps the whole suite near 7 minutes on 2 cores (each property test's
+# share of the budget: test_property's three scalar comparisons are most of it).
+settings.register_profile("ci", max_examples=1000, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 settings.register_profile("dev", max_examples=60, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

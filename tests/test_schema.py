@@ -141,7 +141,7 @@ def test_schema_and_loader_agree_on_mutated_scenes(validator):
     from hypothesis import HealthCheck
     from fuzzing import mutated_trees
 
-    @settings(max_examples=2500, deadline=None, suppress_health_check=list(HealthCheck))
+    @settings(max_examples=1500, deadline=None, suppress_health_check=list(HealthCheck))
     @given(mutated_trees())
     def check(tree):
         assert_same_verdict(validator, tree)
