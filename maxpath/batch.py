@@ -362,6 +362,16 @@ def run_job(job: Job, options, fmt: str, strict: bool, limits=None,
                          time.perf_counter() - t0, note=job.note)
 
 
+def _pool_context():
+    """fork when this process has one thread (the command line: workers start at once);
+    forkserver when it has more (a notebook, a test runner, a caller's thread pool): a fork
+    copies locks that other threads hold, and a worker can wait on one forever."""
+    import multiprocessing
+    if threading.active_count() == 1 or "forkserver" not in multiprocessing.get_all_start_methods():
+        return None  # the platform's default
+    return multiprocessing.get_context("forkserver")
+
+
 def _ignore_sigint():
     """Workers ignore Ctrl-C: the parent decides, and a running job finishes its file."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -455,7 +465,8 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
                     break
             return results
         before = {j.output: _identity(j.output) for j in todo}
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint,
+                                   mp_context=_pool_context())
         futures = {pool.submit(run_job, j, options, fmt, strict, limits, asset, fail_on, shard is None): j
                    for j in todo}
         try:

@@ -349,11 +349,13 @@ def _data(scene: Scene, options: BakeOptions, sc: BakeScope) -> BakeData:
 
 
 def prepare(scene: Scene, options: BakeOptions, fmt: Format, progress: Progress = None,
-            sc: Optional[BakeScope] = None) -> BakeData:
-    """Every step but write, for one output format: everything its writer needs."""
+            sc: Optional[BakeScope] = None, workers: Optional[int] = None) -> BakeData:
+    """Every step but write, for one output format: everything its writer needs.
+    ``workers``: evaluation threads (1 in a forked worker: the parent's thread pool is not
+    there)."""
     sc = sc or scope(scene, options, fmt)
     data = _data(scene, options, sc)
-    state = _Bake(scene, sc)
+    state = _Bake(scene, sc, workers)
     for node, warnings in bake_nodes(scene, sc, options, progress, state=state,
                                      step_samples=WHOLE_STEP_SAMPLES):
         data.nodes.append(node)
@@ -430,7 +432,7 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
     sc = scope(scene, options, format_)
     chunk = format_.family.chunk_frames(options, len(sc.layout), len(sc.timeline.frames))
     if chunk:
-        report = _bake_in_chunks(scene, output, options, format_, sc, chunk, progress, check)
+        report = _bake_in_chunks(scene, output, options, format_, sc, chunk, progress, check, worker)
         if report is not None:
             return report
     if worker is None:
@@ -463,7 +465,8 @@ def _merged(warnings: List[Diagnostic]) -> List[Diagnostic]:
 
 
 def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Format, sc: BakeScope,
-                    chunk: int, progress: Progress, check: Check) -> Optional[BakeReport]:
+                    chunk: int, progress: Progress, check: Check,
+                    worker: Optional[bool] = None) -> Optional[BakeReport]:
     """A writer that takes the bake in chunks of frames (USD value clips): each chunk is made
     (every step but write) and handed over, then released, so memory is that of one chunk.
     Each chunk holds the first frame of the next as well (the writer's clips interpolate to
@@ -474,16 +477,20 @@ def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Fo
     found: List[Diagnostic] = []
     counts = {"objects": 0, "nodes": 0}
 
+    if worker is None:
+        worker = sc.samples >= WORKER_MIN_SAMPLES
+    worker = worker and worker_available()
+
     def made():
         for k, lo in enumerate(starts):
             hi = min(lo + chunk, n - 1) + 1
             part = replace(sc, timeline=Timeline(t.frames[lo:hi], t.out_frames[lo:hi], t.out_fps,
                                                  t.warnings if k == 0 else ()))
-            yield prepare(scene, options, format_, None, part)
+            yield prepare(scene, options, format_, None, part, workers=1 if worker else None)
 
-    # the next chunk is evaluated in a worker process while this one is authored and saved
-    # (one chunk ahead at most: memory stays that of a few chunks)
-    source = made_in_worker(made, ahead=1) if worker_available() else made()
+    # the next chunk is evaluated in a worker process (one thread: a fork has no thread pool)
+    # while this one is authored and saved, one chunk ahead at most: memory stays bounded
+    source = made_in_worker(made, ahead=1) if worker else made()
 
     def chunks():
         for k, data in enumerate(source):

@@ -147,3 +147,29 @@ def test_clip_frames_is_refused_where_it_does_not_apply(tmp_path):
     assert r.exit_code == 2 and "--clip-frames" in r.stderr
     r = run("bake", quick, "-o", tmp_path / "o.usda", "--clip-frames", -1)
     assert r.exit_code == 2
+
+
+def test_chunks_made_in_the_worker_process_equal_those_made_here(tmp_path):
+    """The forked worker evaluates the chunks on one thread (a fork has no thread pool: the
+    parent's would wait forever), after this process has used its pool. In a subprocess with a
+    timeout, so that a hang fails the test instead of the suite."""
+    import subprocess
+    import sys
+    script = (
+        "import sys, maxpath\n"
+        "from maxpath.options import BakeOptions\n"
+        "from maxpath.formats.usd import UsdOptions\n"
+        "sc = maxpath.load_scene(sys.argv[1])\n"
+        "maxpath.evaluate(sc)  # the thread pool exists now\n"
+        "o = BakeOptions(outputs=(UsdOptions(clip_frames=37),))\n"
+        "maxpath.bake(sc, sys.argv[2], o, worker=True)\n"
+        "maxpath.bake(sc, sys.argv[3], o, worker=False)\n")
+    a, b = tmp_path / "worker.usda", tmp_path / "here.usda"
+    p = subprocess.run([sys.executable, "-c", script, os.path.join(SAMPLES, "car_with_wheels.json"), a, b],
+                       capture_output=True, text=True, timeout=120, check=False)
+    assert p.returncode == 0, p.stderr
+    sa, sb = Usd.Stage.Open(str(a)), Usd.Stage.Open(str(b))
+    times = np.arange(0, 241, 0.5)
+    wa, wb = worlds(sa, times), worlds(sb, times)
+    for path, m in wb.items():
+        np.testing.assert_array_equal(wa[path], m, err_msg=path)
