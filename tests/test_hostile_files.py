@@ -22,9 +22,22 @@ EXE = [sys.executable, "-m", "maxpath.cli"]
 pytestmark = pytest.mark.broken_gltf  # the models here are broken on purpose
 
 
-def maxpath(*args, cwd=None, timeout=60):
+class _Ran:
+    def __init__(self, returncode, stdout, stderr):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+def maxpath(*args, cwd=None, timeout=None):
+    """The command line: in this process (fast), or as a real subprocess with a timeout where
+    a hang is what is tested (FIFOs) or a working folder is needed."""
+    if timeout is None and cwd is None:
+        from click.testing import CliRunner
+
+        from maxpath.cli import main
+        r = CliRunner().invoke(main, [str(a) for a in args])
+        return _Ran(r.exit_code, r.stdout, r.stderr)
     return subprocess.run(EXE + [str(a) for a in args], capture_output=True, text=True, cwd=cwd,
-                          timeout=timeout, check=False)
+                          timeout=timeout or 60, check=False)
 
 
 def one_line(p, *fragments):
@@ -163,8 +176,8 @@ USD_CASES = {
 def test_a_hostile_usd_read_by_diff_and_over(tmp_path, case):
     edit, expected = USD_CASES[case]
     path = _usd(tmp_path, edit)
-    one_line(maxpath("diff", path, QUICK, timeout=30), expected)
-    one_line(maxpath("bake", QUICK, "--over", path, "-o", tmp_path / "o.usda", timeout=30), expected)
+    one_line(maxpath("diff", path, QUICK), expected)
+    one_line(maxpath("bake", QUICK, "--over", path, "-o", tmp_path / "o.usda"), expected)
     assert not (tmp_path / "o.usda").exists()
 
 
