@@ -152,7 +152,17 @@ def asset_dependencies(mode: str, path: str) -> List[str]:
 # What a record keeps beside an output's fingerprint: the output's own digest (a truncated or
 # replaced output is not up to date) and where its source was (an output whose source is gone
 # is an orphan). Neither is part of the fingerprint: moving a library converts nothing again.
-OUTPUT_DIGEST, SOURCE_PATH = "output_sha256", "source_path"
+OUTPUT_DIGEST, SOURCE_PATH, OUTPUT_STAT = "output_sha256", "source_path", "output_stat"
+
+
+def _stat_key(path: str) -> Optional[list]:
+    """(size, mtime in ns) of a file: unchanged, the recorded digest still holds without
+    reading the file again (a truncated or replaced output changes them)."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return [st.st_size, st.st_mtime_ns]
 
 
 @dataclass(frozen=True)
@@ -196,11 +206,16 @@ def journal_path(record: str) -> str:
 
 def _read_record(path: str) -> dict:
     """A record, with its journal's entries (a run that was killed) on top."""
+    from .jsonfiles import read_json_file
     data: object = {}
-    with contextlib.suppress(OSError, ValueError, RecursionError), open(path, encoding="utf-8") as fh:
-        data = json.load(fh)
+    if os.path.exists(path):
+        with contextlib.suppress(MaxpathError):  # unreadable: as if absent (converted again)
+            data = read_json_file(path, "batch record")
     record = {k: v for k, v in data.items() if isinstance(v, dict)} if isinstance(data, dict) else {}
-    with contextlib.suppress(OSError), open(journal_path(path), encoding="utf-8") as fh:
+    journal = journal_path(path)
+    if not os.path.isfile(journal):  # none (the usual case), or not a file maxpath wrote
+        return record
+    with contextlib.suppress(OSError), open(journal, encoding="utf-8") as fh:
         for line in fh:  # a last line cut short by the kill is skipped
             try:
                 entry = json.loads(line)
@@ -237,7 +252,7 @@ def write_manifest(out_dir: str, manifest: dict, shard: Optional[Shard] = None) 
 
 
 def _fingerprint_of(entry: dict) -> dict:
-    return {k: v for k, v in entry.items() if k not in (OUTPUT_DIGEST, SOURCE_PATH)}
+    return {k: v for k, v in entry.items() if k not in (OUTPUT_DIGEST, SOURCE_PATH, OUTPUT_STAT)}
 
 
 def up_to_date(job: Job, records: Sequence[dict], out_dir: str, print_: dict) -> bool:
@@ -247,8 +262,11 @@ def up_to_date(job: Job, records: Sequence[dict], out_dir: str, print_: dict) ->
     entries = [r[key] for r in records if key in r and _fingerprint_of(r[key]) == print_]
     if not entries or not os.path.isfile(job.output):
         return False
+    now = _stat_key(job.output)
+    if any(e.get(OUTPUT_STAT) == now for e in entries):
+        return True  # the very file the record describes: not read again
     try:
-        digest = _digest(job.output)
+        digest = _digest(job.output)  # touched or copied: its content decides
     except OSError:
         return False
     return any(e.get(OUTPUT_DIGEST) == digest for e in entries)
@@ -377,14 +395,25 @@ def _ignore_sigint():
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+_TEMPORARY = re.compile(r"\.(.*)\.maxpath-[0-9a-f]+\.tmp((?:\.[^.]*)?)")  # atomic.temp_name's names
+
+
 def _remove_temporaries(jobs: List[Job]) -> None:
     """Temporaries a killed worker left beside its outputs (atomic.temp_name's pattern)."""
+    by_folder: Dict[str, set] = {}
     for j in jobs:
         d, base = os.path.split(os.path.abspath(j.output))
-        stem, ext = os.path.splitext(base)
-        for t in glob.glob(os.path.join(glob.escape(d), f".{glob.escape(stem)}.maxpath-*.tmp{ext}")):
-            with contextlib.suppress(OSError):
-                os.remove(t)
+        by_folder.setdefault(d, set()).add(os.path.splitext(base))
+    for d, outputs in by_folder.items():  # each folder listed once, however many outputs
+        try:
+            names = os.listdir(d)
+        except OSError:
+            continue
+        for name in names:
+            m = _TEMPORARY.fullmatch(name)
+            if m and (m.group(1), m.group(2)) in outputs:
+                with contextlib.suppress(OSError):
+                    os.remove(os.path.join(d, name))
 
 
 def _identity(path: str):
@@ -440,7 +469,8 @@ def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool
             except OSError:
                 return  # gone already: nothing to vouch for
             key = os.path.relpath(r.output, out_dir)
-            manifest[key] = {**printed, OUTPUT_DIGEST: digest, SOURCE_PATH: os.path.abspath(r.source)}
+            manifest[key] = {**printed, OUTPUT_DIGEST: digest, OUTPUT_STAT: _stat_key(r.output),
+                             SOURCE_PATH: os.path.abspath(r.source)}
             try:
                 journal.write(json.dumps({key: manifest[key]}, sort_keys=True) + "\n")
                 journal.flush()  # in the system's hands: a killed process loses nothing written

@@ -829,14 +829,19 @@ def batch_merge(reports, output, quiet, verbose, **_limits):
 def _check_batch_writes(jobs, fmt: str, options) -> None:
     """No output (nor a .gltf's side .bin) may land on a scene of the run: refused before any
     scene is converted (a glob such as '*.gltf' over the output folder would do it)."""
-    from .atomic import same_file
+    def identity(path):
+        with contextlib.suppress(OSError):
+            st = os.stat(path)
+            return st.st_dev, st.st_ino
+        return None
+    # each scene by path and by file identity (links), found once: one stat per file, not per pair
     sources = {os.path.abspath(j.source): j.source for j in jobs}
+    by_identity = {identity(j.source): j.source for j in jobs}
+    by_identity.pop(None, None)
     family = FORMATS[fmt].family
     for j in jobs:
         for written in family.written_files(j.output, fmt, options):
-            hit = sources.get(os.path.abspath(written))
-            if hit is None and os.path.exists(written):
-                hit = next((src for src in sources.values() if same_file(src, written)), None)
+            hit = sources.get(os.path.abspath(written)) or by_identity.get(identity(written))
             if hit is not None:
                 raise UsageError(f"{written}: the output of {j.source} would replace the scene {hit}: "
                                  "write the outputs to another folder (or narrow --glob)")

@@ -30,6 +30,10 @@ class Limits:
     max_objects: int = 100_000
 
 
+# Samples per object a bake may have by default (--max-frames), and so the most frames a
+# record of maxpath's in a file read back (glTF extras, USD customLayerData) may claim.
+MAX_SAMPLES_PER_OBJECT = 10_000_000
+
 # The largest frame number written (--start-at): a year of frames at 30 fps is 9.5e8, and at
 # 1e9 a double still resolves a millionth of a frame.
 MAX_FRAME_NUMBER = 1e9  # said as 1e9 in messages
@@ -44,7 +48,7 @@ class FrameOptions:
     """
     range: Optional[Tuple[float, float, float]] = None
     substeps: int = opt(1, "Samples per frame (motion blur, slow motion).", cli="--substeps")
-    max_frames: int = opt(10_000_000, "Refuse bakes with more samples per object.",
+    max_frames: int = opt(MAX_SAMPLES_PER_OBJECT, "Refuse bakes with more samples per object.",
                            cli="--max-frames")
     start_at: Optional[float] = opt(None, "Write the first baked frame at this frame number "
                                      "(a shot's timeline, e.g. 1001).", cli="--start-at")

@@ -200,6 +200,8 @@ def test_a_truncated_or_replaced_output_is_not_up_to_date(tmp_path):
     r = run("batch", src, "-o", out, "--format", "glb")
     assert "2 converted, 1 skipped" in r.stderr, r.stderr
     assert first.read_bytes() == data
+    os.utime(first, ns=(1, 1))  # touched, the same bytes: its content decides, still up to date
+    assert "0 converted, 3 skipped" in run("batch", src, "-o", out, "--format", "glb").stderr
 
 
 def test_outputs_whose_source_is_gone_are_reported_and_pruned_on_request(tmp_path):

@@ -13,6 +13,7 @@ import math
 from typing import Dict, List, Optional
 
 from ...errors import MaxpathError
+from ...options import MAX_SAMPLES_PER_OBJECT
 
 ARRAYS = ("accessors", "animations", "buffers", "bufferViews", "cameras", "images", "materials",
           "meshes", "nodes", "samplers", "scenes", "skins", "textures")
@@ -24,7 +25,7 @@ ACCESSOR_TYPES = ("SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4")
 _ITEM_BYTES = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
 _COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 MAX_COUNT = 1 << 31   # elements in one accessor (a glTF accessor's count is a uint32 at most)
-MAX_RECORD_FRAMES = 10_000_000  # frames a maxpath record may claim (the bake limit, --max-frames)
+MAX_RECORD_FRAMES = MAX_SAMPLES_PER_OBJECT  # frames a maxpath record may claim
 SHOWN = 12            # nodes named in a message (a 100,000-node cycle is not a line of 1 MB)
 
 

@@ -18,10 +18,11 @@ from pxr import Tf, Usd, UsdGeom, UsdUtils
 
 from ...diagnostics import Diagnostic
 from ...errors import MaxpathError
+from ...options import MAX_SAMPLES_PER_OBJECT
 from .diagnostics import captured, tf_detail
 
 MAX_LAYERS = 10_000      # layers one stage may name, all told (a generated trap is refused)
-MAX_RECORD_FRAMES = 10_000_000
+MAX_RECORD_FRAMES = MAX_SAMPLES_PER_OBJECT  # frames a maxpath record may claim
 
 
 def check_layer_files(path: str, what: str) -> None:
