@@ -32,10 +32,23 @@ from maxpath.formats.usd.write import prim_name  # noqa: E402
 
 
 def blender_names(path: str, names):
-    """Blender object names of maxpath's entities: USD imports name objects after prims."""
+    """Blender object names of maxpath's entities: USD imports name objects after prims (an over
+    layer: the asset's prims it records), glTF after nodes (onto mode: the model's nodes it
+    records; Blender calls an unnamed node Node_<index>)."""
     if path.endswith((".usda", ".usdc", ".usdz", ".usd")):
-        return {n: prim_name(n) for n in names}
-    return {n: n for n in names}
+        from pxr import Sdf
+        meta = (Sdf.Layer.FindOrOpen(path).customLayerData or {}).get("maxpath") or {}
+        prims = meta.get("prims") or {}
+        written = {name: prim.rsplit("/", 1)[-1] for prim, name in prims.items()}
+        return {n: written.get(n, prim_name(n)) for n in names}
+    from maxpath.formats.gltf.container import load
+    doc = load(path).doc
+    nodes = doc.get("nodes") or []
+    written = {}
+    for anim in doc.get("animations") or []:
+        for index, v in ((anim.get("extras") or {}).get("maxpath", {}).get("nodes") or {}).items():
+            written[v["name"]] = nodes[int(index)].get("name") or f"Node_{index}"
+    return {n: written.get(n, n) for n in names}
 
 
 def check(scene_path: str, baked: str, blender_python: str, tmp: str) -> list:
@@ -46,6 +59,13 @@ def check(scene_path: str, baked: str, blender_python: str, tmp: str) -> list:
     fps = scene.time.fps
     # glTF holds seconds: Blender puts them at its own 24 fps; USD time codes are frames
     blender_frames = [float((f - ev.frames[0]) / fps * 24.0) if glb else float(f) for f in frames]
+    if not glb:  # an over layer's time codes are the asset's (its rate): the layer records them
+        from pxr import Sdf
+        sampling = ((Sdf.Layer.FindOrOpen(baked).customLayerData or {}).get("maxpath") or {}).get("sampling")
+        rec = (sampling or {}).get("scene")
+        if rec:
+            blender_frames = [float(sampling["first"] + (f - rec["first"]) / rec["step"] * sampling["step"])
+                              for f in frames]
     fr = os.path.join(tmp, "frames.json")
     out = os.path.join(tmp, "blender.json")
     json.dump(blender_frames, open(fr, "w"))
