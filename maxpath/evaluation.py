@@ -50,10 +50,11 @@ class Motions(Mapping):
         self._names = list(names)
         self._slots: Dict[str, Any] = {}  # an ObjectMotion, or (batch rows, index) until read
 
-    def _batch(self, names, frames, p, q, s):
-        """Whole objects ``names`` of one batch: arrays (objects, frames, ...)."""
+    def _batch(self, names, frames, p, q, s, at):
+        """Whole objects ``names`` of one batch: ``names[j]`` is ``p[at[j]]``, ``q[at[j]]`` and
+        ``s[j]`` (arrays (objects, frames, ...))."""
         rows = (frames, p, q, s)
-        self._slots.update((n, (rows, j)) for j, n in enumerate(names))
+        self._slots.update((n, (rows, i, j)) for j, (n, i) in enumerate(zip(names, at, strict=True)))
 
     def __setitem__(self, name: str, motion: ObjectMotion):
         self._slots[name] = motion
@@ -62,8 +63,8 @@ class Motions(Mapping):
         v = self._slots[name]
         if isinstance(v, ObjectMotion):
             return v
-        (frames, p, q, s), j = v
-        motion = self._slots[name] = ObjectMotion(name, frames, p[j], q[j], s[j])
+        (frames, p, q, s), i, j = v
+        motion = self._slots[name] = ObjectMotion(name, frames, p[i], q[i], s[j])
         return motion
 
     def __iter__(self):
@@ -118,22 +119,29 @@ def evaluate(scene: Scene, frames: Optional[Union[Sequence[float], np.ndarray]] 
     motions = Motions(object_names)
     node_motions = Motions(node_names)
     long: Dict[int, ObjectMotion] = {}
+    # every motion's rows in two arrays made once: the batches' results are copied in, so that
+    # the memory a chunk frees is the next chunk's (kept results in between would make the
+    # allocator map fresh pages for every chunk), and large arrays get huge pages
+    positions = np.empty((len(names), nf, 3))
+    rotations = np.empty((len(names), nf, 3, 3))
 
     def store(members, lo, hi, r):
-        if len(members) > 1 or (lo == 0 and hi == nf):  # whole objects: views of the rows
-            nb = len(members)
+        nb, n = len(members), hi - lo
+        first = members[0]
+        rows = slice(first, first + nb) if list(members) == list(range(first, first + nb)) else list(members)
+        positions[rows, lo:hi] = r.positions.reshape(nb, n, 3)
+        rotations[rows, lo:hi] = r.rotations.reshape(nb, n, 3, 3)
+        if nb > 1 or (lo == 0 and hi == nf):  # whole objects
             s = r.scales.reshape(nb, nf, 3)
             batch = [names[i] for i in members]
             target = motions if scene.has_object(batch[0]) else node_motions  # groups are of one kind
-            target._batch(batch, at, r.positions.reshape(nb, nf, 3),
-                          r.rotations.reshape(nb, nf, 3, 3), s[:, 0] if r.static_scale else s)
+            target._batch(batch, at, positions, rotations, s[:, 0].copy() if r.static_scale else s, members)
             return
-        (index,) = members  # a long object, chunk by chunk
-        m = long.get(index)
+        m = long.get(first)  # a long object, chunk by chunk
         if m is None:
-            m = long[index] = ObjectMotion(names[index], at, np.empty((nf, 3)),
-                                           np.empty((nf, 3, 3)), np.empty((nf, 3)))
-        m.positions[lo:hi], m.rotations[lo:hi], m.scale[lo:hi] = r.positions, r.rotations, r.scales
+            m = long[first] = ObjectMotion(names[first], at, positions[first], rotations[first],
+                                           np.empty((nf, 3)))
+        m.scale[lo:hi] = r.scales
 
     warnings = Evaluator(scene, at, chunk=chunk, workers=workers).stream(names, store)
     for index, m in long.items():

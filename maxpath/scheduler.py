@@ -19,6 +19,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
+from .allocator import keep_freed_memory
 from .controllers import RowError, Rows, conditions
 from .diagnostics import Diagnostic
 from .errors import MaxpathError
@@ -176,6 +177,8 @@ class Evaluator:
         the order of ``names``."""
         asked = {n: i for i, n in enumerate(names)}
         out: List[Sequence[Diagnostic]] = [()] * len(names)  # no allocation per quiet object
+        if len(names) * len(self.frames) >= PARALLEL_MIN_WORK:
+            keep_freed_memory()  # the chunks' temporaries are not faulted in again each time
         for level in self.dependencies.levels(names):
             if self._memo:
                 for n in level:  # evaluated already (something else depended on it): as it was

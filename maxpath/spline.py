@@ -66,6 +66,46 @@ class ShapeTransform:
         return m.reshape(len(ticks), 4, 3)
 
 
+class _PieceGrid:
+    """The polyline piece holding each arc length: the last j with cum_j <= L (and at most the
+    last piece), as ``searchsorted(cum, L, 'right') - 1`` finds it, in a few passes instead of a
+    binary search per row. Arc lengths fall into ``cells`` equal cells; each cell knows the first
+    piece any of its lengths can be in, and the lookup steps forward at most ``steps`` times
+    (both found when the table is built, with a margin for the rounding of L * cells / total),
+    so the piece found is exactly searchsorted's."""
+
+    MAX_CELLS_PER_PIECE = 16
+
+    def __init__(self, cum: np.ndarray):
+        pieces = len(cum) - 1
+        total = float(cum[-1])
+        lengths = np.diff(cum)
+        if not total > 0.0:  # a spline of zero length: no lookup is made (its first knot)
+            self.cells, self.scale, self.steps = 1, 0.0, 0
+            self.first = np.zeros(1, dtype=np.intp)
+            self.next_start = np.full(1, np.inf)
+            return
+        shortest = lengths[lengths > 0].min()
+        cells = int(min(max(pieces, np.ceil(total / shortest)), self.MAX_CELLS_PER_PIECE * pieces))
+        self.cells, self.scale = cells, cells / total
+        edges = np.arange(cells + 1) / self.scale
+        margin = 8 * np.finfo(float).eps * total + np.finfo(float).tiny
+        lowest = np.searchsorted(cum, edges[:-1] - margin, side="right") - 1
+        highest = np.searchsorted(cum, edges[1:] + margin, side="right") - 1
+        self.first = np.clip(lowest, 0, pieces - 1)
+        self.steps = int((np.clip(highest, 0, pieces - 1) - self.first).max(initial=0))
+        # the next piece's start, +inf after the last piece: a step never passes the end
+        self.next_start = np.concatenate([cum[1:-1], [np.inf]])
+
+    def piece(self, length: np.ndarray) -> np.ndarray:
+        cell = (length * self.scale).astype(np.intp)
+        np.clip(cell, 0, self.cells - 1, out=cell)
+        j = np.take(self.first, cell)
+        for _ in range(self.steps):
+            j += np.take(self.next_start, j) <= length
+        return j
+
+
 def apply_matrix(points: np.ndarray, m: np.ndarray) -> np.ndarray:
     """Row-vector transform p * M for points (..., 3) and Matrix3 (4, 3) or per-point (..., 4, 3)."""
     if m.ndim == 2:
@@ -103,6 +143,8 @@ class PathCurve:
             self._end_point_obj = self.first_knot if self.closed else np.array(
                 spline.knots[-1].point, dtype=np.float64)
         cv = constant_velocity and self.n_segments
+        if cv:
+            self._grid = _PieceGrid(self._cum)
         vertices = self._vertices_obj if cv else None
         end = self._end_point_obj if cv else None
         self._object_geometry = (ctrl, self._piece_table(vertices), self.first_knot, end)
@@ -153,23 +195,25 @@ class PathCurve:
         # NORMALIZED: the point on the polyline at arc length u * L (section 4)
         target = u * self.total_length
         start, delta, cum, inv = table
-        j = np.searchsorted(self._cum, target, side="right") - 1
-        np.clip(j, 0, len(cum) - 1, out=j)
+        j = self._grid.piece(target)
         f = (target - np.take(cum, j)) * np.take(inv, j)
-        p = np.take(start, j, axis=0)
-        p += f[..., None] * np.take(delta, j, axis=0)  # (1-f) V_j + f V_j+1
+        p = np.take(delta, j, axis=0)
+        p *= f[..., None]
+        p += np.take(start, j, axis=0)  # V_j + f (V_j+1 - V_j)
         end = u >= 1.0  # u = 1 returns the last knot (the first knot of a closed spline)
         if end.any():
             p[end] = last
         return p
 
-    def world(self, u: np.ndarray, mats: np.ndarray | None) -> np.ndarray:
-        """C(u) * O(t) for u (F,) or (F, M) and per-frame matrices (F, 4, 3) (None: static)."""
+    def world(self, u: np.ndarray, mats: np.ndarray | None, frames_last: bool = False) -> np.ndarray:
+        """C(u) * O(t) for u (F,) or (F, M) and per-frame matrices (F, 4, 3) (None: static);
+        ``frames_last``: u is (M, F), M samples of every frame, each a contiguous row (a sorted
+        row of parameters is looked up fastest)."""
         p = self._points(u, self._geometry)
         if self.transform.static is not None or mats is None:
             return p
         if p.ndim == 3:
-            mats = mats[:, None, :, :]
+            mats = mats[None] if frames_last else mats[:, None, :, :]
         return apply_matrix(p, mats)
 
     def object_space(self, u: np.ndarray) -> np.ndarray:

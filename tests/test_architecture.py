@@ -17,7 +17,8 @@ EVALUATOR = ["maxpath.timebase", "maxpath.model", "maxpath.curves", "maxpath.spl
              "maxpath.controllers", "maxpath.controllers.path", "maxpath.controllers.rotation_value",
              "maxpath.prs", "maxpath.tables", "maxpath.scheduler", "maxpath.timeline",
              "maxpath.hierarchy", "maxpath.camera", "maxpath.rotations", "maxpath.diagnostics",
-             "maxpath.evaluation", "maxpath.options", "maxpath.errors", "maxpath.worker"]
+             "maxpath.evaluation", "maxpath.options", "maxpath.errors", "maxpath.worker",
+             "maxpath.allocator"]
 
 
 def modules():

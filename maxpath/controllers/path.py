@@ -59,8 +59,13 @@ def fold_percent(per: np.ndarray, loop: bool) -> np.ndarray:
 
 
 def norm(v: np.ndarray) -> np.ndarray:
-    """|v| over the last axis."""
-    return np.sqrt(np.einsum("...i,...i->...", v, v))
+    """|v| over the last axis (of length 3), as sqrt(x x + y y + z z): component by component is
+    three times as fast as einsum's reduction over a short axis."""
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    out = x * x
+    out += y * y
+    out += z * z
+    return np.sqrt(out, out=out)
 
 
 def normalize(v: np.ndarray, n: Optional[np.ndarray] = None) -> np.ndarray:
@@ -74,20 +79,90 @@ def normalize(v: np.ndarray, n: Optional[np.ndarray] = None) -> np.ndarray:
     return v * inv[..., None]
 
 
-def pre_rotate_rows(rot: np.ndarray, axis: int, angle: np.ndarray) -> np.ndarray:
-    """R = R_axis(a) R for row-vector rotations (3ds Max PreRotateX/Y/Z, section 6.5).
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for (F, 3) arrays, component by component (np.cross's arithmetic, without its
+    axis shuffling: a third of the time)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    np.subtract(a1 * b2, a2 * b1, out=out[:, 0])
+    np.subtract(a2 * b0, a0 * b2, out=out[:, 1])
+    np.subtract(a0 * b1, a1 * b0, out=out[:, 2])
+    return out
 
-    Equivalent to multiplying by the section's R_axis(a) on the left, but touches only the two
-    rows that change.
-    """
+
+def _pre_rotate(rows: List[np.ndarray], axis: int, angle: np.ndarray) -> None:
+    """R = R_axis(a) R for row-vector rotations (3ds Max PreRotateX/Y/Z, section 6.5), on R's
+    rows (three (F, 3) arrays): multiplying by the section's R_axis(a) on the left changes only
+    the two rows other than the axis."""
     c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
     i, j = {0: (1, 2), 1: (2, 0), 2: (0, 1)}[axis]
-    ri, rj = rot[:, i].copy(), rot[:, j]
-    rot[:, i] = c * ri + s * rj
-    rot[:, j] = -s * ri + c * rj
-    return rot
+    ri, rj = rows[i], rows[j]
+    rows[i] = c * ri + s * rj
+    rows[j] = -s * ri + c * rj
 
 
+class _BankWindow:
+    """The bank's window of seven samples on the last path (section 6.5): their parameters,
+    which the caller looks up with its other samples, then the angle from the points."""
+
+    def __init__(self, group: "PathGroup", obj, ticks, u):
+        path = group.paths[-1]
+        self.tr = tr = group.smoothness.at(obj, ticks) * 0.04   # 3ds Max scales the UI values
+        self.amount = group.bank_amount.at(obj, ticks) * 100.0
+        u0 = u - 3.0 * tr
+        if not path.closed:
+            u0 = np.where(u0 + 7.0 * tr > 1.0, 1.0 - 7.0 * tr, u0)
+            u0 = np.where(u0 < 0.0, 0.0, u0)
+        self.columns = [u0, u0 + tr]
+        # step k's point is at uu_k; an open spline stops at its end (a step past it is
+        # inactive, and so are the ones after it); C fmod keeps the sign, as x - trunc(x) does
+        self.active = None if path.closed else np.empty((BANK_STEPS, len(u)), dtype=bool)
+        alive = np.ones(len(u), dtype=bool)
+        uu = u0 + 2.0 * tr
+        for k in range(BANK_STEPS):
+            if self.active is not None:
+                alive &= ~(uu > 1.0)
+                self.active[k] = alive
+            uu = uu - np.trunc(uu)  # fmod(uu, 1), exactly (a tenth of fmod's time)
+            self.columns.append(uu)
+            uu = uu + tr
+
+    def angle(self, p: np.ndarray, cond) -> np.ndarray:
+        """The bank angle a per row from the window's points p (7, F, 3): the mean over the
+        active steps of cross_z(N(p_k+1 - p_k), N(p_k - p_k-1)) * amount / |p_k - p_k-1|,
+        a zero chord contributing 0 (section 6.6)."""
+        n = norm(p)                                # (7, F)
+        d = p[1:] - p[:-1]                         # (6, F): chord k joins samples k and k + 1
+        length = norm(d)
+        with np.errstate(divide="ignore"):
+            inv = 1.0 / length
+        inv[length == 0.0] = 0.0
+        vx, vy = d[..., 0] * inv, d[..., 1] * inv  # only X and Y of the unit chords enter the sum
+        # a ~0 chord, against the samples' magnitude; a step needs both of its chords: a ~0
+        # vector normalized would be rounding noise pointing anywhere
+        small = length <= EPS_CHORD * np.maximum(n[1:], n[:-1])
+        zc = small[:-1] | small[1:]                # (5, F)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            term = (vx[1:] * vy[:-1] - vy[1:] * vx[:-1]) * self.amount / length[:-1]
+        ok = ~zc if self.active is None else self.active & ~zc
+        cv = np.zeros(p.shape[1])
+        for k in range(BANK_STEPS):  # step by step, as 3ds Max sums them
+            cv += np.where(ok[k], term[k], 0.0)
+        if self.active is None:
+            angle = cv / BANK_STEPS
+            zero_chord = zc.any(axis=0)
+        else:
+            steps = self.active.sum(axis=0).astype(np.float64)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                angle = np.where(steps > 0, cv / np.where(steps > 0, steps, 1.0), 0.0)
+            zero_chord = (self.active & zc).any(axis=0)
+        no_bank = self.tr == 0.0  # smoothness 0 means no bank
+        angle = np.where(no_bank, 0.0, angle)
+        zero_chord &= ~no_bank
+        if zero_chord.any():
+            cond["zero-bank-chord"] = zero_chord
+        return angle
 
 
 class PathGroup:
@@ -137,7 +212,11 @@ class PathGroup:
     def evaluate(self, obj: np.ndarray, ticks: np.ndarray,
                  cond: Dict[str, np.ndarray]) -> Tuple[np.ndarray, Optional[np.ndarray]]:
         """Rows (member ``obj[r]``, tick ``ticks[r]``) to world positions and, with Follow, the
-        rotation frames R (None without Follow); conditions are added to ``cond``."""
+        rotation frames R (None without Follow); conditions are added to ``cond``.
+
+        Every point a row needs of a path (C(u); the tangent's C(u +- 0.001); the bank's seven
+        window samples on the last path) is looked up in one call per path, as columns of one
+        (rows, samples) array: one pass of each lookup step instead of ten (the same numbers)."""
         ticks = np.asarray(ticks, dtype=np.float64)
         nf = len(ticks)
         pc = self.pc
@@ -145,11 +224,22 @@ class PathGroup:
         mats = {id(p): (None if p.transform.static is not None else p.transform.at(ticks))
                 for p in self.paths}
         w = [np.maximum(wc.at(obj, ticks), 0.0) for wc in self.weights]
-        wsum = np.sum(w, axis=0)
+        wsum = w[0] if len(w) == 1 else np.sum(w, axis=0)
         zero = wsum <= 0.0
+        bank = _BankWindow(self, obj, ticks, u) if pc.follow and pc.bank else None
+        samples = []
+        last = len(self.paths) - 1
+        for k, path in enumerate(self.paths):
+            cols = [u] if not pc.follow else [u, u + TANGENT_STEP, u - TANGENT_STEP]
+            if bank is not None and k == last:
+                cols += bank.columns
+            uk = np.empty((len(cols), nf))
+            for c, col in enumerate(cols):
+                uk[c] = col
+            samples.append(path.world(uk, mats[id(path)], frames_last=True))  # (C, F, 3)
         acc = np.zeros((nf, 3))
-        for wk, path in zip(w, self.paths, strict=True):
-            acc += wk[:, None] * path.world(u, mats[id(path)])
+        for wk, pts in zip(w, samples, strict=True):
+            acc += wk[:, None] * pts[0]
         with np.errstate(divide="ignore", invalid="ignore"):
             pos = acc / np.where(zero, 1.0, wsum)[:, None]
         if pc.relative:
@@ -159,7 +249,14 @@ class PathGroup:
             cond["zero-weights"] = zero
         if not pc.follow:
             return pos, None
-        rot = self._orientation(obj, ticks, u, w, mats, cond)
+        tangent = np.zeros((nf, 3))
+        scale = np.zeros(nf)
+        for wk, pts in zip(w, samples, strict=True):
+            plus, minus = pts[1], pts[2]
+            tangent += wk[:, None] * (plus - minus)
+            scale += wk * np.maximum(norm(plus), norm(minus))
+        angle = None if bank is None else bank.angle(samples[-1][3:], cond)
+        rot = self._orientation(u, w, mats, tangent, scale, angle, cond)
         if zero.any():
             rot[zero] = np.eye(3)
             for key in list(cond):  # without weights there is no tangent to speak of
@@ -179,9 +276,10 @@ class PathGroup:
             scale += wk * np.maximum(norm(plus), norm(minus))
         return t, scale
 
-    def _orientation(self, obj, ticks, u, w, mats, cond) -> np.ndarray:
+    def _orientation(self, u, w, mats, tangent, scale, angle, cond) -> np.ndarray:
+        """R from the tangent chord (6.1), the default frame or the path's normal (6.2, 6.3),
+        the axis (6.4) and the bank angle (6.5, None without bank)."""
         pc = self.pc
-        tangent, scale = self._chord(u, w, mats, TANGENT_STEP)
         tiny = norm(tangent) <= EPS_CHORD * scale
         if tiny.any():
             cond["tangent-retry"] = tiny.copy()
@@ -196,14 +294,14 @@ class PathGroup:
                 cond["no-tangent"] = tiny.copy()
         x = normalize(tangent)
         if pc.flip:
-            x = -x
+            np.negative(x, out=x)
         y, z = self._default_frame(x, cond)
         if pc.allow_upside_down:
             nc, bad = self._path_normal(mats)
-            zz = np.cross(x, nc)
+            zz = cross(x, np.broadcast_to(nc, x.shape))
             bad = bad | (norm(zz) <= EPS_PARALLEL)
             zz = normalize(zz)
-            yy = np.cross(zz, x)
+            yy = cross(zz, x)
             ok = ~bad
             y = np.where(ok[:, None], yy, y)
             z = np.where(ok[:, None], zz, z)
@@ -212,17 +310,18 @@ class PathGroup:
             used_default = bad & ~tiny
             if used_default.any():
                 cond["no-path-normal"] = used_default
-        rows = (x, y, z)
+        rows = [x, y, z]
         if pc.axis == 1:
-            rows = (-y, x, z)
+            rows = [-y, x, z]
         elif pc.axis == 2:
-            rows = (-z, y, x)
-        rot = np.stack(rows, axis=1)  # (F, 3, 3)
-        if pc.bank:
-            angle = self._bank(obj, ticks, u, mats, cond)
+            rows = [-z, y, x]
+        if angle is not None:
             if pc.flip:
                 angle = -angle
-            rot = pre_rotate_rows(rot, pc.axis, angle)
+            _pre_rotate(rows, pc.axis, angle)
+        rot = np.empty((len(x), 3, 3))
+        for i in range(3):
+            rot[:, i] = rows[i]
         if tiny.any():  # no tangent at all: identity, no axis swap, no bank
             rot[tiny] = np.eye(3)
             for key in ("vertical-tangent", "no-path-normal", "zero-bank-chord"):
@@ -231,14 +330,18 @@ class PathGroup:
         return rot
 
     def _default_frame(self, x, cond):
-        """Y = N(Z x X), Z = X x Y; world Y instead of Z when X is vertical (section 6.3, 6.6)."""
-        y = np.cross(WORLD_Z, x)
+        """Y = N(Z x X), Z = X x Y; world Y instead of Z when X is vertical (section 6.3, 6.6).
+        Z x X is (-X.y, X.x, 0): written out, as np.cross would compute it."""
+        y = np.empty_like(x)
+        np.negative(x[:, 1], out=y[:, 0])
+        y[:, 1] = x[:, 0]
+        y[:, 2] = 0.0
         vertical = (norm(y) <= EPS_PARALLEL) & (norm(x) > 0.0)
         if vertical.any():
             y[vertical] = np.cross(WORLD_Y, x[vertical])
             cond["vertical-tangent"] = vertical
         y = normalize(y)
-        return y, np.cross(x, y)
+        return y, cross(x, y)
 
     def _path_normal(self, mats):
         """The average normal of path 0 from 20 samples (section 6.2) and its ~0 mask."""
@@ -263,68 +366,6 @@ class PathGroup:
         total = unit.sum(axis=1)
         bad = ~keep.any(axis=1) | (norm(total) <= EPS_NORMAL_SUM)
         return normalize(total), bad  # (1, 3) for a static path: broadcast over frames
-
-    def _bank(self, obj, ticks, u, mats, cond) -> np.ndarray:
-        """The bank angle a (section 6.5), from the last path (3ds Max's quirk), per frame."""
-        path = self.paths[-1]
-        m = mats[id(path)]
-        tr = self.smoothness.at(obj, ticks) * 0.04   # 3ds Max scales the UI values
-        amount = self.bank_amount.at(obj, ticks) * 100.0
-        u0 = u - 3.0 * tr
-        if not path.closed:
-            u0 = np.where(u0 + 7.0 * tr > 1.0, 1.0 - 7.0 * tr, u0)
-            u0 = np.where(u0 < 0.0, 0.0, u0)
-        p1 = path.world(u0, m)
-        p2 = path.world(u0 + tr, m)
-        uu = u0 + 2.0 * tr
-        cv = np.zeros(len(u))
-        steps = np.zeros(len(u))
-        active = np.ones(len(u), dtype=bool)
-        zero_chord = np.zeros(len(u), dtype=bool)
-        n1, n2 = norm(p1), norm(p2)
-        # each step's older chord p1 - p0 is the previous step's newer one: its length and
-        # direction are carried over, not computed again (the same numbers)
-        d0 = p2 - p1
-        l0 = norm(d0)
-        v0x, v0y = _unit_xy(d0, l0)  # only X and Y of the unit chords enter the sum (6.5)
-        for _ in range(BANK_STEPS):
-            p1, n0, n1 = p2, n1, n2
-            chord, v1x, v1y = l0, v0x, v0y
-            if not path.closed:
-                active &= ~(uu > 1.0)  # an open spline stops at its end
-            uu = np.fmod(uu, 1.0)      # C fmod: keeps the sign
-            p2 = path.world(uu, m)
-            n2 = norm(p2)
-            d0 = p2 - p1
-            l0 = norm(d0)
-            v0x, v0y = _unit_xy(d0, l0)
-            # a zero chord contributes 0 (section 6.6); the newer chord p2 - p1 counts too: a
-            # ~0 vector normalized would be rounding noise pointing anywhere
-            zc = ((chord <= EPS_CHORD * np.maximum(n1, n0))
-                  | (l0 <= EPS_CHORD * np.maximum(n2, n1)))
-            with np.errstate(divide="ignore", invalid="ignore"):
-                term = (v0x * v1y - v0y * v1x) * amount / chord
-            cv += np.where(active & ~zc, term, 0.0)
-            steps += active
-            zero_chord |= active & zc
-            uu = uu + tr
-        with np.errstate(divide="ignore", invalid="ignore"):
-            angle = np.where(steps > 0, cv / np.where(steps > 0, steps, 1.0), 0.0)
-        no_bank = tr == 0.0  # smoothness 0 means no bank
-        angle = np.where(no_bank, 0.0, angle)
-        zero_chord &= ~no_bank
-        if zero_chord.any():
-            cond["zero-bank-chord"] = zero_chord
-        return angle
-
-
-def _unit_xy(d: np.ndarray, n: np.ndarray):
-    """X and Y of N(d) with |d| = n given (zero stays zero): ``normalize`` without Z."""
-    with np.errstate(divide="ignore"):
-        inv = 1.0 / n
-    inv[n == 0.0] = 0.0
-    return d[:, 0] * inv, d[:, 1] * inv
-
 
 def _subset(mats, idx):
     return {k: (None if v is None else v[idx]) for k, v in mats.items()}
