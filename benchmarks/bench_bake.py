@@ -12,38 +12,23 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
-import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
+from common import interleaved, wall  # noqa: E402
 from scenes import scene  # noqa: E402
 
 EVAL_ONLY = ("import sys, maxpath; maxpath.evaluate(maxpath.load_scene(sys.argv[1]))")
 
 
-def wall(cmd, repeat, env=None):
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, env=env)
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def walls(cmd, repeat, baseline):
     """(this code's best, the baseline's best or None), runs interleaved."""
     if baseline is None:
-        return wall(cmd, repeat), None
-    env = dict(os.environ, PYTHONPATH=os.path.abspath(baseline))
-    here = dict(os.environ, PYTHONPATH=os.path.dirname(HERE))
-    a, b = float("inf"), float("inf")
-    for _ in range(repeat):
-        a = min(a, wall(cmd, 1, here))
-        b = min(b, wall(cmd, 1, env))
+        return interleaved(lambda env: wall(cmd, env), [None], repeat)[0], None
+    a, b = interleaved(lambda env: wall(cmd, env), [None, baseline], repeat)
     return a, b
 
 

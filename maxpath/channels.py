@@ -8,7 +8,7 @@ fixes the quaternion hemispheres and hands the writer a :class:`~maxpath.bakedat
 """
 from __future__ import annotations
 
-from typing import Optional, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -39,9 +39,17 @@ def _settled(s: np.ndarray) -> np.ndarray:
     parent's scale times its own is 0.9999999999999999, not 1): exactly 1 where that is within
     the noise of 1, so that no writer authors a scale that is not there."""
     first = s[0]
+    if (s == first).all():  # the usual case, one pass: a constant scale
+        return np.where(np.abs(first - 1.0) <= SCALE_NOISE, 1.0, first)
     if not np.all(np.abs(s - first) <= SCALE_NOISE * np.maximum(np.abs(first), 1e-300)):
         return np.where(np.abs(s - 1.0) <= SCALE_NOISE, 1.0, s)  # per sample, per axis
     return np.where(np.abs(first - 1.0) <= SCALE_NOISE, 1.0, first)
+
+
+def _unchanging(v: np.ndarray) -> bool:
+    """Every row equals the first (the second row is looked at first: a moving channel is
+    usually told by it, without a pass over all)."""
+    return len(v) < 2 or bool(np.array_equal(v[1], v[0]) and (v == v[0]).all())
 
 
 def relative_locals(p, m, parent_p, parent_m):
@@ -56,13 +64,24 @@ def relative_locals(p, m, parent_p, parent_m):
 class LocalChannels:
     """One output node's local translation, rotation and scale, filled chunk by chunk."""
 
-    def __init__(self, nf: int, keep_linear: bool):
-        self.t = np.empty((nf, 3))
-        self.q = np.empty((nf, 4))
-        self.s = np.empty((nf, 3))
+    def __init__(self, nf: int, keep_linear: bool, block: Optional[Tuple[np.ndarray, ...]] = None):
+        """``block``: this node's rows (t, q, s) of arrays shared with others (:meth:`many`)."""
+        if block is None:
+            block = (np.empty((nf, 3)), np.empty((nf, 4)), np.empty((nf, 3)))
+        self.t: np.ndarray = block[0]
+        self.q: np.ndarray = block[1]
+        self.s: np.ndarray = block[2]
         self.linear = np.empty((nf, 3, 3)) if keep_linear else None
         self.sheared = np.zeros(nf, dtype=bool)
         self.singular = False
+
+    @classmethod
+    def many(cls, nf: int, keep_linear: Sequence[bool]) -> List["LocalChannels"]:
+        """Channels for several nodes, their rows in three arrays: one allocation each (large
+        ones get huge pages: a crowd's channels are not faulted in page by page)."""
+        t, q, s = (np.empty((len(keep_linear), nf, 3)), np.empty((len(keep_linear), nf, 4)),
+                   np.empty((len(keep_linear), nf, 3)))
+        return [cls(nf, keep, (t[k], q[k], s[k])) for k, keep in enumerate(keep_linear)]
 
     def rigid(self, lo, hi, positions, rotations, scales, basis: OutputBasis) -> None:
         """Convert: a top-level node whose world is unit rotation rows times a local scale,
@@ -105,9 +124,9 @@ class LocalChannels:
                  camera: Optional[BakedCamera]) -> BakedNode:
         """Hemispheres: the quaternions made continuous (output.md); then the node as a writer
         takes it (constant channels marked, a scale of 1 dropped, a sheared local's matrices)."""
-        q = fix_hemispheres(self.q)
+        q = fix_hemispheres(self.q, in_place=True)  # the channel's own array
         scales = _settled(self.s)
-        constant = bool(np.all(self.t == self.t[0]) and np.all(q == q[0]) and scales.ndim == 1)
+        constant = scales.ndim == 1 and _unchanging(self.t) and _unchanging(q)
         node = BakedNode(name, kind, parent, self.t, q, None if np.all(scales == 1.0) else scales,
                          constant=constant, camera=camera)
         if self.sheared.any() and self.linear is not None:

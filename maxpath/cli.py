@@ -12,7 +12,6 @@ import os
 import sys
 import time
 from dataclasses import fields, replace
-from importlib.resources import files
 from typing import Any, List, Optional
 
 import click
@@ -509,6 +508,7 @@ def preview(scene, output, objects, axes_every, lenient, quiet, verbose, **kw):
 @main.command()
 def schema():
     """Print the JSON Schema of the scene format (versions 1, 2 and 3), for exporter writers."""
+    from importlib.resources import files  # lazy: it imports tempfile, shutil and more
     click.echo(files("maxpath").joinpath("scene.schema.json").read_text(encoding="utf-8"), nl=False)
 
 

@@ -285,8 +285,7 @@ def bake_nodes(scene: Scene, sc: BakeScope, options: BakeOptions, progress: Prog
     done = 0
     for s, e in zip(bounds[:-1], bounds[1:], strict=True):
         part = layout[s:e]
-        made = [LocalChannels(nf, keep_linear=parent is not None or kind == "node")
-                for _, kind, parent in part]
+        made = LocalChannels.many(nf, [parent is not None or kind == "node" for _, kind, parent in part])
         warnings = [list(w) for w in bake_.objects(part, made)] or [[] for _ in part]
         channels: List[Optional[LocalChannels]] = list(made)
         del made

@@ -23,34 +23,65 @@ def quaternions_to_rows(q: np.ndarray) -> np.ndarray:
     return np.swapaxes(col, -1, -2)
 
 
+def lengths(v: np.ndarray) -> np.ndarray:
+    """|v| over the last axis, summed component by component in order (as np.linalg.norm sums
+    a short axis, without its temporaries)."""
+    out = v[..., 0] * v[..., 0]
+    for k in range(1, v.shape[-1]):
+        out += v[..., k] * v[..., k]
+    return np.sqrt(out, out=out)
+
+
 def rows_to_quaternions(rot: np.ndarray) -> np.ndarray:
     """(..., 3, 3) row-vector rotations -> (..., 4) unit quaternions [x, y, z, w].
 
     Shepperd's method: the largest of the four pivots is used per matrix, so the result is
-    accurate everywhere (no division by a small w near 180 degrees).
+    accurate everywhere (no division by a small w near 180 degrees). Each pivot's formula is
+    computed for the matrices that pick it only. ``m_ij`` below is the column-convention
+    matrix, ``rot[j, i]``.
     """
-    m = np.swapaxes(np.asarray(rot, dtype=np.float64), -1, -2)  # column convention
-    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
-    trace = m00 + m11 + m22
-    q = np.empty(m.shape[:-2] + (4,))
-    pick = np.argmax(np.stack([trace, m00, m11, m22], axis=-1), axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.sqrt(np.maximum(1.0 + trace, 0.0)) * 2.0
-        qw = np.stack([(m[..., 2, 1] - m[..., 1, 2]) / s, (m[..., 0, 2] - m[..., 2, 0]) / s,
-                       (m[..., 1, 0] - m[..., 0, 1]) / s, 0.25 * s], axis=-1)
-        s = np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 0.0)) * 2.0
-        qx = np.stack([0.25 * s, (m[..., 0, 1] + m[..., 1, 0]) / s, (m[..., 0, 2] + m[..., 2, 0]) / s,
-                       (m[..., 2, 1] - m[..., 1, 2]) / s], axis=-1)
-        s = np.sqrt(np.maximum(1.0 - m00 + m11 - m22, 0.0)) * 2.0
-        qy = np.stack([(m[..., 0, 1] + m[..., 1, 0]) / s, 0.25 * s, (m[..., 1, 2] + m[..., 2, 1]) / s,
-                       (m[..., 0, 2] - m[..., 2, 0]) / s], axis=-1)
-        s = np.sqrt(np.maximum(1.0 - m00 - m11 + m22, 0.0)) * 2.0
-        qz = np.stack([(m[..., 0, 2] + m[..., 2, 0]) / s, (m[..., 1, 2] + m[..., 2, 1]) / s,
-                       0.25 * s, (m[..., 1, 0] - m[..., 0, 1]) / s], axis=-1)
-    for i, cand in enumerate((qw, qx, qy, qz)):
-        sel = pick == i
-        q[sel] = cand[sel]
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    rot = np.asarray(rot, dtype=np.float64)
+    shape = rot.shape[:-2]
+    r = rot.reshape(-1, 3, 3)
+    m00, m11, m22 = r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]
+    pivots = np.empty((len(r), 4))
+    np.add(m00, m11, out=pivots[:, 0])
+    pivots[:, 0] += m22
+    pivots[:, 1], pivots[:, 2], pivots[:, 3] = m00, m11, m22
+    pick = np.argmax(pivots, axis=-1)
+    q = np.empty((len(r), 4))
+    for k in range(4):
+        sel = np.flatnonzero(pick == k)
+        if not len(sel):
+            continue
+        a = r[sel]
+        a00, a11, a22 = a[:, 0, 0], a[:, 1, 1], a[:, 2, 2]
+        # pivot k: 1 + the trace with the signs of k; its component is s / 4 with
+        # s = 2 sqrt(that), the others are sums or differences of off-diagonal pairs over s
+        if k == 0:
+            term = 1.0 + a00 + a11 + a22
+        elif k == 1:
+            term = 1.0 + a00 - a11 - a22
+        elif k == 2:
+            term = 1.0 - a00 + a11 - a22
+        else:
+            term = 1.0 - a00 - a11 + a22
+        with np.errstate(invalid="ignore", divide="ignore"):
+            s = np.sqrt(np.maximum(term, 0.0)) * 2.0
+            d21 = a[:, 1, 2] - a[:, 2, 1]  # m21 - m12
+            d02 = a[:, 2, 0] - a[:, 0, 2]  # m02 - m20
+            d10 = a[:, 0, 1] - a[:, 1, 0]  # m10 - m01
+            if k == 0:
+                cols = (d21 / s, d02 / s, d10 / s, 0.25 * s)
+            elif k == 1:
+                cols = (0.25 * s, (a[:, 1, 0] + a[:, 0, 1]) / s, (a[:, 2, 0] + a[:, 0, 2]) / s, d21 / s)
+            elif k == 2:
+                cols = ((a[:, 1, 0] + a[:, 0, 1]) / s, 0.25 * s, (a[:, 2, 1] + a[:, 1, 2]) / s, d02 / s)
+            else:
+                cols = ((a[:, 2, 0] + a[:, 0, 2]) / s, (a[:, 2, 1] + a[:, 1, 2]) / s, 0.25 * s, d10 / s)
+        q[sel] = np.stack(cols, axis=-1)
+    q /= lengths(q)[:, None]
+    return q.reshape(shape + (4,))
 
 
 def slerp(q0: np.ndarray, q1: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -70,16 +101,21 @@ def slerp(q0: np.ndarray, q1: np.ndarray, f: np.ndarray) -> np.ndarray:
     return q / np.linalg.norm(q, axis=-1, keepdims=True)
 
 
-def fix_hemispheres(q: np.ndarray) -> np.ndarray:
+def fix_hemispheres(q: np.ndarray, in_place: bool = False) -> np.ndarray:
     """Flip signs so that dot(q_i, q_{i-1}) >= 0 along the first axis: interpolation between
-    neighbouring samples then takes the short way (output.md)."""
-    q = np.array(q, dtype=np.float64, copy=True)
+    neighbouring samples then takes the short way (output.md). ``in_place``: ``q`` (float64,
+    (F, 4)) is the caller's to change."""
+    q = q if in_place else np.array(q, dtype=np.float64, copy=True)
     if len(q) < 2:
         return q
-    dots = np.einsum("ij,ij->i", q[1:], q[:-1])
+    a, b = q[1:], q[:-1]
+    dots = a[:, 0] * b[:, 0]
+    for k in range(1, 4):
+        dots += a[:, k] * b[:, k]
     # a flip at i flips every later sample too: cumulative parity of sign changes
-    flips = np.concatenate([[False], np.logical_xor.accumulate(dots < 0)])
-    q[flips] = -q[flips]
+    flips = np.logical_xor.accumulate(dots < 0.0)
+    if flips.any():
+        np.negative(a, out=a, where=flips[:, None])
     return q
 
 

@@ -8,7 +8,6 @@ which also paces the worker: it blocks when the reader is behind. Where fork is 
 """
 from __future__ import annotations
 
-import multiprocessing
 import pickle
 import queue
 import sys
@@ -23,6 +22,7 @@ T = TypeVar("T")
 def available() -> bool:
     """Whether items can be made in a forked worker here: Linux, and not inside a daemonic
     process (a multiprocessing.Pool worker may not have children)."""
+    import multiprocessing  # lazy: a bake that needs no worker does not import it
     return (sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
             and not multiprocessing.current_process().daemon)
 
@@ -83,6 +83,7 @@ def made_in_worker(produce: Callable[[], Iterator[T]], ahead: int = 64) -> Itera
     An exception in the worker is raised here, as the item it stopped at would have come. If
     the reader stops early (an error while writing), the worker is stopped.
     """
+    import multiprocessing
     ctx = multiprocessing.get_context("fork")
     recv, send = ctx.Pipe(duplex=False)
     proc = ctx.Process(target=_run, args=(produce, send, ahead, recv), daemon=True,

@@ -28,7 +28,7 @@ class Boom(RuntimeError):
     ("usda", "maxpath.formats.usd.write.build_layer"),
     ("usdc", "maxpath.formats.usd.write.build_layer"),
     ("usdz", "pxr.UsdUtils.CreateNewUsdzPackage"),
-    ("glb", "maxpath.formats.gltf.container.glb_bytes"),
+    ("glb", "maxpath.formats.gltf.container.glb_parts"),
     ("gltf", "maxpath.formats.gltf.write.build"),
 ])
 def test_a_writer_failing_midway_leaves_the_old_file(ext, target, tmp_path, monkeypatch):

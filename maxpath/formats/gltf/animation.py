@@ -14,6 +14,7 @@ import numpy as np
 
 from ...bakedata import BakedNode
 from ...errors import OutputError
+from ...rotations import lengths
 
 FLOAT = 5126
 ARRAY_BUFFER = 34962
@@ -68,9 +69,8 @@ class BinaryBuilder:
         return len(accessors) - 1
 
     def blob(self) -> bytes:
-        """The bytes appended (after ``start``), padded to 4."""
-        out = b"".join(self.chunks)
-        return out + b"\0" * ((-(self.start + len(out))) % 4)
+        """The bytes appended (after ``start``), padded to 4 (joined once)."""
+        return b"".join(self.chunks + [b"\0" * ((-self.size) % 4)])
 
 
 def sample_times(frames: np.ndarray, fps: float) -> np.ndarray:
@@ -102,15 +102,15 @@ def uses_pointer(doc: dict) -> None:
             used.append(POINTER)
 
 
-def unit_quaternions(node: BakedNode) -> np.ndarray:
-    """The node's rotations as unit float32 quaternions [x, y, z, w]."""
-    q = node.quaternions
-    return (q / np.linalg.norm(q, axis=1, keepdims=True)).astype(np.float32)
+def unit_quaternions(node: BakedNode, rows: slice = slice(None)) -> np.ndarray:
+    """The node's rotations (those of ``rows``) as unit float32 quaternions [x, y, z, w]."""
+    q = node.quaternions[rows]
+    return (q / lengths(q)[:, None]).astype(np.float32)
 
 
 def rest_pose(node: BakedNode) -> Dict[str, list]:
     """The node's first sample as glTF TRS properties (the pose without the animation)."""
-    q = unit_quaternions(node)
+    q = unit_quaternions(node, slice(0, 1))
     out = {"translation": [float(v) for v in node.translations[0]], "rotation": [float(v) for v in q[0]]}
     if node.has_scale:
         out["scale"] = [float(v) for v in node.scale_rows()[0]]

@@ -156,16 +156,19 @@ def _json(data: bytes, path: str) -> dict:
     return doc
 
 
-def glb_bytes(doc: dict, blob: bytes) -> bytes:
-    """A GLB of ``doc`` and its BIN chunk (none when ``blob`` is empty), padded as the spec says."""
+def glb_parts(doc: dict, blob: bytes) -> List[bytes]:
+    """A GLB of ``doc`` and its BIN chunk (none when ``blob`` is empty), padded as the spec says,
+    as the parts a file is written from (the BIN chunk is not copied)."""
     js = json.dumps(doc, separators=(",", ":")).encode()
     js += b" " * ((-len(js)) % 4)
-    blob = blob + b"\0" * ((-len(blob)) % 4)
-    total = 12 + 8 + len(js) + (8 + len(blob) if blob else 0)
+    pad = b"\0" * ((-len(blob)) % 4)
+    size = len(blob) + len(pad)
+    total = 12 + 8 + len(js) + (8 + size if blob else 0)
     out = [struct.pack("<III", GLB_MAGIC, 2, total), struct.pack("<II", len(js), CHUNK_JSON), js]
     if blob:
-        out += [struct.pack("<II", len(blob), CHUNK_BIN), blob]
-    return b"".join(out)
+        out += [struct.pack("<II", size, CHUNK_BIN), blob, pad]
+    return out
+
 
 
 def data_uri(data: bytes, media: str = "application/octet-stream") -> str:
@@ -180,7 +183,7 @@ def save(doc: dict, blob: bytes, target: str, fmt: str, side: Optional[str] = No
     a data URI, or the file ``side`` written beside it, both or neither)."""
     if fmt == "glb":
         with atomic_outputs(target) as (tmp,):
-            _write_file(tmp, glb_bytes(doc, blob), target)
+            _write_file(tmp, glb_parts(doc, blob), target)
         return
     if not doc.get("buffers"):
         side = None  # nothing to put beside it
@@ -195,9 +198,13 @@ def save(doc: dict, blob: bytes, target: str, fmt: str, side: Optional[str] = No
         _write_file(tmp, json.dumps(doc, indent=1).encode(), target)
 
 
-def _write_file(path: str, data: bytes, target: str) -> None:
+def _write_file(path: str, data, target: str) -> None:
+    """``data``: bytes, or a list of parts written one after the other."""
     try:
         with open(path, "wb") as fh:
-            fh.write(data)
+            if isinstance(data, list):
+                fh.writelines(data)
+            else:
+                fh.write(data)
     except OSError as e:
         raise OutputError(f"{target}: cannot write: {e.strerror}") from None
