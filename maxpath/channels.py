@@ -18,17 +18,23 @@ from .convert import (SHEAR_TOLERANCE, OutputBasis, points_to_output, relative_t
 from .rotations import fix_hemispheres, rows_to_quaternions, split_rows
 
 
-def convert_rigid(positions, rotations, scales, basis: OutputBasis):
+def convert_rigid(positions, rotations, scales, basis: OutputBasis, out=None):
     """(translations, quaternions, scales) in the output basis (semantics 10) of worlds known
-    as unit rotation rows times a local scale, converted factor by factor (exactly); any rows."""
+    as unit rotation rows times a local scale, converted factor by factor (exactly); any rows.
+    ``out``: three arrays (rows, 3), (rows, 4), (rows, 3) written instead of new ones."""
+    t, q, s = out if out is not None else (np.empty(positions.shape), np.empty(positions.shape[:-1] + (4,)),
+                                           np.empty(scales.shape))
     if basis.up == "y" and basis.local_axes:
         # C^T R C with C the Z-up-to-Y-up turn is a rotation of the quaternion's axis by C:
         # (x, y, z, w) -> (x, z, -y, w), on the quaternion instead of 3x3 products per row
-        q = rows_to_quaternions(rotations)[..., [0, 2, 1, 3]]
-        q[..., 2] *= -1.0
+        r = rows_to_quaternions(rotations)
+        q[..., 0], q[..., 1], q[..., 3] = r[..., 0], r[..., 2], r[..., 3]
+        np.negative(r[..., 1], out=q[..., 2])
     else:
-        q = rows_to_quaternions(rotation_to_output(rotations, basis))
-    return points_to_output(positions, basis), q, scale_to_output(scales, basis)
+        q[...] = rows_to_quaternions(rotation_to_output(rotations, basis))
+    t[...] = points_to_output(positions, basis)
+    s[...] = scale_to_output(scales, basis)
+    return t, q, s
 
 
 SCALE_NOISE = 1e-9  # relative: a local scale this close to constant (or to 1) is that value
@@ -86,7 +92,7 @@ class LocalChannels:
     def rigid(self, lo, hi, positions, rotations, scales, basis: OutputBasis) -> None:
         """Convert: a top-level node whose world is unit rotation rows times a local scale,
         converted factor by factor, exactly (every version 1 object)."""
-        self.store(lo, hi, *convert_rigid(positions, rotations, scales, basis))
+        convert_rigid(positions, rotations, scales, basis, (self.t[lo:hi], self.q[lo:hi], self.s[lo:hi]))
 
     def store(self, lo, hi, t, q, s) -> None:
         """Channels already converted (``convert_rigid`` over a whole crowd batch)."""

@@ -8,7 +8,7 @@ samples, or the ones ``--reduce`` kept), the same float32 time-collapse check an
 """
 from __future__ import annotations
 
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -28,7 +28,7 @@ class BinaryBuilder:
         self.doc = doc
         self.buffer = buffer
         self.start = start        # bytes of the buffer before ours (kept as they are)
-        self.chunks: List[bytes] = []
+        self.chunks: List[Union[bytes, memoryview]] = []
         self.size = start
         # (accessor, buffer view) slots the model no longer uses (the channels maxpath replaced):
         # reused for maxpath's own data, so that nothing is left unused
@@ -37,7 +37,7 @@ class BinaryBuilder:
     def add(self, array: np.ndarray, gl_type: str, component: int = FLOAT, target: Optional[int] = None,
             minmax: bool = False) -> int:
         """The accessor index of ``array`` (count, n), stored as is (callers give the type)."""
-        data = np.ascontiguousarray(array).tobytes()
+        data = np.ascontiguousarray(array).reshape(-1).view(np.uint8).data  # joined once, not copied here
         pad = (-self.size) % 4
         if pad:
             self.chunks.append(b"\0" * pad)
