@@ -105,7 +105,9 @@ def uses_pointer(doc: dict) -> None:
 def unit_quaternions(node: BakedNode, rows: slice = slice(None)) -> np.ndarray:
     """The node's rotations (those of ``rows``) as unit float32 quaternions [x, y, z, w]."""
     q = node.quaternions[rows]
-    return (q / lengths(q)[:, None]).astype(np.float32)
+    out = np.empty(q.shape, dtype=np.float32)  # divided in float64, stored as float32: one pass
+    np.divide(q, lengths(q)[:, None], out=out, casting="same_kind")
+    return out
 
 
 def rest_pose(node: BakedNode) -> Dict[str, list]:
