@@ -72,21 +72,27 @@ class _PieceGrid:
     binary search per row. Arc lengths fall into ``cells`` equal cells; each cell knows the first
     piece any of its lengths can be in, and the lookup steps forward at most ``steps`` times
     (both found when the table is built, with a margin for the rounding of L * cells / total),
-    so the piece found is exactly searchsorted's."""
+    so the piece found is exactly searchsorted's. A polyline whose pieces differ too much in
+    length (a tiny segment among long ones) would need many steps: it keeps the binary search."""
 
     MAX_CELLS_PER_PIECE = 16
+    MAX_CELLS = 1 << 20   # 8 MB of table at most
+    MAX_STEPS = 4
 
     def __init__(self, cum: np.ndarray):
+        self.cum = cum
         pieces = len(cum) - 1
         total = float(cum[-1])
         lengths = np.diff(cum)
+        self.search = False
         if not total > 0.0:  # a spline of zero length: no lookup is made (its first knot)
             self.cells, self.scale, self.steps = 1, 0.0, 0
             self.first = np.zeros(1, dtype=np.intp)
             self.next_start = np.full(1, np.inf)
             return
         shortest = lengths[lengths > 0].min()
-        cells = int(min(max(pieces, np.ceil(total / shortest)), self.MAX_CELLS_PER_PIECE * pieces))
+        want = max(pieces, np.ceil(total / shortest))  # cells no longer than the shortest piece
+        cells = int(min(want, self.MAX_CELLS_PER_PIECE * pieces, max(pieces, self.MAX_CELLS)))
         self.cells, self.scale = cells, cells / total
         edges = np.arange(cells + 1) / self.scale
         margin = 8 * np.finfo(float).eps * total + np.finfo(float).tiny
@@ -94,10 +100,14 @@ class _PieceGrid:
         highest = np.searchsorted(cum, edges[1:] + margin, side="right") - 1
         self.first = np.clip(lowest, 0, pieces - 1)
         self.steps = int((np.clip(highest, 0, pieces - 1) - self.first).max(initial=0))
+        self.search = self.steps > self.MAX_STEPS
         # the next piece's start, +inf after the last piece: a step never passes the end
         self.next_start = np.concatenate([cum[1:-1], [np.inf]])
 
     def piece(self, length: np.ndarray) -> np.ndarray:
+        if self.search:
+            j = np.searchsorted(self.cum, length, side="right") - 1
+            return np.clip(j, 0, len(self.cum) - 2, out=j)
         cell = (length * self.scale).astype(np.intp)
         np.clip(cell, 0, self.cells - 1, out=cell)
         j = np.take(self.first, cell)

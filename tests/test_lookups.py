@@ -51,6 +51,24 @@ def test_the_grid_of_a_constant_velocity_polyline_needs_one_step():
     assert grid.cells >= 100
 
 
+def test_a_tiny_segment_among_long_ones_keeps_the_binary_search():
+    """100 pieces of 1e-6 among pieces of 100 would need ~100 steps per lookup: searchsorted."""
+    pieces = np.concatenate([np.full(200, 100.0), np.full(100, 1e-6), np.full(200, 100.0)])
+    cum = np.concatenate([[0.0], np.cumsum(pieces)])
+    grid = _PieceGrid(cum)
+    assert grid.search and grid.cells <= _PieceGrid.MAX_CELLS_PER_PIECE * len(pieces)
+    length = targets(cum, np.linspace(0.0, 1.0, 1001))
+    np.testing.assert_array_equal(grid.piece(length), searchsorted_piece(cum, length))
+
+
+def test_the_table_stays_bounded_for_a_huge_polyline():
+    cum = np.concatenate([[0.0], np.cumsum(np.random.default_rng(3).uniform(0.5, 1.5, 3_000_000))])
+    grid = _PieceGrid(cum)
+    assert grid.cells <= len(cum)  # one cell per piece at most, past a million
+    length = np.random.default_rng(4).uniform(0.0, cum[-1], 10_000)
+    np.testing.assert_array_equal(grid.piece(length), searchsorted_piece(cum, length))
+
+
 @given(st.lists(st.floats(-1e6, 1e6), min_size=1, max_size=100))
 def test_x_minus_trunc_x_is_c_fmod_by_one(values):
     """The bank window's parameters wrap as C's fmod(u, 1) (semantics 6.5), computed as
