@@ -280,6 +280,24 @@ def seg_point(seg, s):
     return [bezier1(s, p0[c], p1[c], p2[c], p3[c]) for c in range(3)]
 
 
+_POLYLINES: dict = {}  # id(spline) -> (spline, polylines, piece lengths, total): built once
+
+
+def polylines(spline, segs):
+    """The constant-velocity polyline of each segment (101 points) and its 100 piece lengths;
+    remembered per spline (the same spline is looked up ten times a frame)."""
+    hit = _POLYLINES.get(id(spline))
+    if hit is not None and hit[0] is spline:
+        return hit[1:]
+    polys = [[seg_point(seg, j / 100) for j in range(101)] for seg in segs]
+    lens = [[length(sub(p[j + 1], p[j])) for j in range(100)] for p in polys]
+    total = sum(sum(l) for l in lens)
+    if len(_POLYLINES) > 512:
+        _POLYLINES.clear()
+    _POLYLINES[id(spline)] = (spline, polys, lens, total)
+    return polys, lens, total
+
+
 def spline_point(spline, u, cv):
     if spline.closed:
         if u < 0 or u > 1:
@@ -294,9 +312,7 @@ def spline_point(spline, u, cv):
         x = u * n
         k = min(int(math.floor(x)), n - 1)
         return seg_point(segs[k], x - k)
-    polys = [[seg_point(seg, j / 100) for j in range(101)] for seg in segs]
-    lens = [[length(sub(p[j + 1], p[j])) for j in range(100)] for p in polys]
-    total = sum(sum(l) for l in lens)
+    polys, lens, total = polylines(spline, segs)
     if total <= 0:
         return list(spline.knots[0].point)
     if u >= 1:
