@@ -36,25 +36,33 @@ def rows_to_quaternions(rot: np.ndarray) -> np.ndarray:
     """(..., 3, 3) row-vector rotations -> (..., 4) unit quaternions [x, y, z, w].
 
     Shepperd's method: the largest of the four pivots is used per matrix, so the result is
-    accurate everywhere (no division by a small w near 180 degrees). Each pivot's formula is
-    computed for the matrices that pick it only. ``m_ij`` below is the column-convention
-    matrix, ``rot[j, i]``.
+    accurate everywhere (no division by a small w near 180 degrees). The matrices are grouped
+    by the pivot they pick (one gather), each group's formula computed on its contiguous rows,
+    and the quaternions put back in order (one scatter). ``m_ij`` below is the
+    column-convention matrix, ``rot[j, i]``.
     """
     rot = np.asarray(rot, dtype=np.float64)
     shape = rot.shape[:-2]
     r = rot.reshape(-1, 3, 3)
+    n = len(r)
     m00, m11, m22 = r[:, 0, 0], r[:, 1, 1], r[:, 2, 2]
-    pivots = np.empty((len(r), 4))
+    pivots = np.empty((n, 4))
     np.add(m00, m11, out=pivots[:, 0])
     pivots[:, 0] += m22
     pivots[:, 1], pivots[:, 2], pivots[:, 3] = m00, m11, m22
     pick = np.argmax(pivots, axis=-1)
-    q = np.empty((len(r), 4))
-    for k in range(4):
-        sel = np.flatnonzero(pick == k)
-        if not len(sel):
+    groups = [np.flatnonzero(pick == k) for k in range(4)]
+    one = any(len(g) == n for g in groups)  # every matrix picks the same pivot: no reordering
+    order = None if one else np.concatenate(groups)
+    grouped = r if order is None else np.take(r, order, axis=0)
+    q = np.empty((n, 4))
+    lo = 0
+    for k, g in enumerate(groups):
+        hi = lo + len(g)
+        if hi == lo:
             continue
-        a = r[sel]
+        a, out = grouped[lo:hi], q[lo:hi]
+        lo = hi
         a00, a11, a22 = a[:, 0, 0], a[:, 1, 1], a[:, 2, 2]
         # pivot k: 1 + the trace with the signs of k; its component is s / 4 with
         # s = 2 sqrt(that), the others are sums or differences of off-diagonal pairs over s
@@ -79,8 +87,13 @@ def rows_to_quaternions(rot: np.ndarray) -> np.ndarray:
                 cols = ((a[:, 1, 0] + a[:, 0, 1]) / s, 0.25 * s, (a[:, 2, 1] + a[:, 1, 2]) / s, d02 / s)
             else:
                 cols = ((a[:, 2, 0] + a[:, 0, 2]) / s, (a[:, 2, 1] + a[:, 1, 2]) / s, 0.25 * s, d10 / s)
-        q[sel] = np.stack(cols, axis=-1)
+        for c in range(4):
+            out[:, c] = cols[c]
     q /= lengths(q)[:, None]
+    if order is not None:
+        back = np.empty((n, 4))
+        back[order] = q
+        q = back
     return q.reshape(shape + (4,))
 
 
