@@ -14,7 +14,6 @@ import numpy as np
 
 from ...bakedata import BakedNode
 from ...errors import OutputError
-from ...rotations import lengths
 
 FLOAT = 5126
 ARRAY_BUFFER = 34962
@@ -103,11 +102,10 @@ def uses_pointer(doc: dict) -> None:
 
 
 def unit_quaternions(node: BakedNode, rows: slice = slice(None)) -> np.ndarray:
-    """The node's rotations (those of ``rows``) as unit float32 quaternions [x, y, z, w]."""
-    q = node.quaternions[rows]
-    out = np.empty(q.shape, dtype=np.float32)  # divided in float64, stored as float32: one pass
-    np.divide(q, lengths(q)[:, None], out=out, casting="same_kind")
-    return out
+    """The node's rotations (those of ``rows``) as float32 quaternions [x, y, z, w]: unit by
+    construction (``rotations.rows_to_quaternions`` normalizes every one it makes, and the
+    hemisphere fix only flips signs), so only their precision changes here."""
+    return node.quaternions[rows].astype(np.float32)
 
 
 def rest_pose(node: BakedNode) -> Dict[str, list]:
