@@ -10,7 +10,8 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-GLIBC = sys.platform.startswith("linux") and bool(os.confstr("CS_GNU_LIBC_VERSION") or "")
+GLIBC = (sys.platform.startswith("linux") and "CS_GNU_LIBC_VERSION" in os.confstr_names
+         and bool(os.confstr("CS_GNU_LIBC_VERSION")))
 needs_glibc = pytest.mark.skipif(not GLIBC, reason="glibc's malloc thresholds only")
 
 # allocate and free a few megabytes 200 times, as chunks of an evaluation do; count page faults
