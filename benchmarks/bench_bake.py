@@ -9,8 +9,6 @@ interleaved with this one's and prints the ratio, to see what a change costs.
 """
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import sys
 import tempfile
@@ -18,10 +16,8 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
-from common import interleaved, wall  # noqa: E402
+from common import EVAL_ONLY, arguments, interleaved, scene_file, wall  # noqa: E402
 from scenes import scene  # noqa: E402
-
-EVAL_ONLY = ("import sys, maxpath; maxpath.evaluate(maxpath.load_scene(sys.argv[1]))")
 
 
 def walls(cmd, repeat, baseline):
@@ -33,17 +29,10 @@ def walls(cmd, repeat, baseline):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--objects", type=int, default=100)
-    ap.add_argument("--frames", type=int, default=10_000)
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--baseline", metavar="DIR", help="another maxpath checkout to time beside this one")
-    args = ap.parse_args(argv)
+    args = arguments(__doc__, 100, 10_000, 3, baseline=True).parse_args(argv)
     exe = [sys.executable, "-m", "maxpath.cli"]
     with tempfile.TemporaryDirectory() as d:
-        src = os.path.join(d, "bench.json")
-        with open(src, "w") as fh:
-            json.dump(scene("follow_bank", args.frames, args.objects), fh)
+        src = scene_file(d, "bench.json", scene("follow_bank", args.frames, args.objects))
         r, b = args.repeat, args.baseline
         rows = [
             ("python -c pass (interpreter start)", walls([sys.executable, "-c", "pass"], r, b)),

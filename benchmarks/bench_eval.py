@@ -20,7 +20,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
-from common import PROJECT, environment, output  # noqa: E402
+from common import PROJECT, arguments, environment, output  # noqa: E402
 from scenes import scene  # noqa: E402
 
 KINDS = {
@@ -64,13 +64,9 @@ def scalar_rate(kind: str, frames: int, count: int) -> float:
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--objects", type=int, default=100)
-    ap.add_argument("--frames", type=int, default=10_000)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap = arguments(__doc__, 100, 10_000, 5, baseline=True)
     ap.add_argument("--scalar-frames", type=int, default=100)
     ap.add_argument("--workers", type=int, default=None, help="threads (default: evaluate()'s choice)")
-    ap.add_argument("--baseline", metavar="DIR", help="another maxpath checkout to time beside this one")
     ap.add_argument("--worker", nargs=2, metavar=("KIND", "REPEAT"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:

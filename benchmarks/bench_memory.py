@@ -9,8 +9,6 @@ themselves must exist once). Wall times are printed as ratios to evaluation alon
 """
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import sys
 import tempfile
@@ -19,24 +17,18 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 from bench_crowd import process  # noqa: E402
+from common import EVAL_ONLY, arguments, scene_file  # noqa: E402
 from scenes import scene  # noqa: E402
-
-EVAL_ONLY = "import sys, maxpath; maxpath.evaluate(maxpath.load_scene(sys.argv[1]))"
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--objects", type=int, default=100)
-    ap.add_argument("--frames", type=int, default=100_000)
-    ap.add_argument("--repeat", type=int, default=1)
+    ap = arguments(__doc__, 100, 100_000, 1)
     ap.add_argument("--single-layer", action="store_true",
                     help="also bake .usdc as one layer (--clip-frames 0): slow, about 4 GB")
     args = ap.parse_args(argv)
     exe = [sys.executable, "-m", "maxpath.cli"]
     with tempfile.TemporaryDirectory() as d:
-        src = os.path.join(d, "long.json")
-        with open(src, "w") as fh:
-            json.dump(scene("follow_bank", args.frames, args.objects), fh)
+        src = scene_file(d, "long.json", scene("follow_bank", args.frames, args.objects))
         rows = [("load + evaluate only (the floor)", process([sys.executable, "-c", EVAL_ONLY, src], args.repeat))]
         for label, out, extra in [(".usdc (value clips, the default)", "a.usdc", []),
                                   (".usda (value clips, the default)", "a.usda", []),

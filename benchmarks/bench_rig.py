@@ -11,7 +11,6 @@ rig's cost per entity-frame to the plain crowd's.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
@@ -24,6 +23,7 @@ sys.path.insert(0, os.path.dirname(HERE))
 
 import maxpath  # noqa: E402
 from maxpath.readers import loads_scene  # noqa: E402
+from common import arguments  # noqa: E402
 from scenes import rig  # noqa: E402
 
 
@@ -37,11 +37,7 @@ def best(fn, repeat):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--objects", type=int, default=1000)
-    ap.add_argument("--frames", type=int, default=200)
-    ap.add_argument("--repeat", type=int, default=3)
-    args = ap.parse_args(argv)
+    args = arguments(__doc__, 1000, 200, 3).parse_args(argv)
     cases = {"plain crowd": rig(args.frames, args.objects, 0, False, False),
              "lists only": rig(args.frames, args.objects, 0, True, False),
              "children only": rig(args.frames, args.objects, 4, False, False),

@@ -9,6 +9,8 @@ process would compile the package again and every figure would carry that).
 """
 from __future__ import annotations
 
+import argparse
+import json
 import os
 import subprocess
 import sys
@@ -19,6 +21,29 @@ from typing import Optional, Sequence
 HERE = os.path.dirname(os.path.abspath(__file__))
 PROJECT = os.path.dirname(HERE)
 NEUTRAL = tempfile.mkdtemp(prefix="maxpath-bench-")  # the working folder of every command
+# the floor every bake is measured against: a process that loads and evaluates the scene
+EVAL_ONLY = "import sys, maxpath; maxpath.evaluate(maxpath.load_scene(sys.argv[1]))"
+
+
+def arguments(doc: str, objects: int, frames: int, repeat: int,
+              baseline: bool = False) -> argparse.ArgumentParser:
+    """The options every benchmark of one crowd takes (the scene's size, the repeats, and a
+    baseline checkout where it compares two)."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--objects", type=int, default=objects)
+    ap.add_argument("--frames", type=int, default=frames)
+    ap.add_argument("--repeat", type=int, default=repeat)
+    if baseline:
+        ap.add_argument("--baseline", metavar="DIR", help="another maxpath checkout to time beside this one")
+    return ap
+
+
+def scene_file(folder: str, name: str, tree: dict) -> str:
+    """``tree`` written as ``folder/name`` (a JSON scene), its path."""
+    path = os.path.join(folder, name)
+    with open(path, "w") as fh:
+        json.dump(tree, fh)
+    return path
 
 
 def environment(checkout: Optional[str] = None) -> dict:

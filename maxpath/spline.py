@@ -67,7 +67,8 @@ class ShapeTransform:
 
 
 class _PieceGrid:
-    """The polyline piece holding each arc length: the last j with cum_j <= L (and at most the
+    """The polyline piece holding each arc length (section 4, constant velocity: the point at
+    arc length u L lies on that piece): the last j with cum_j <= L (and at most the
     last piece), as ``searchsorted(cum, L, 'right') - 1`` finds it, in a few passes instead of a
     binary search per row. Arc lengths fall into ``cells`` equal cells; each cell knows the first
     piece any of its lengths can be in, and the lookup steps forward at most ``steps`` times

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..curves import stack_curves
 from ..model import PathConstraint
+from ..rotations import lengths as norm  # |v| over the last axis, component by component
 from ..spline import PathCurve
 from .base import PerMember, Rows, Running, Worlds
 
@@ -56,16 +57,6 @@ def fold_percent(per: np.ndarray, loop: bool) -> np.ndarray:
     if low.any():
         per[low] = per[low] - np.floor(per[low])  # an exact 0 stays 0: -100 % is the start
     return per
-
-
-def norm(v: np.ndarray) -> np.ndarray:
-    """|v| over the last axis (of length 3), as sqrt(x x + y y + z z): component by component is
-    three times as fast as einsum's reduction over a short axis."""
-    x, y, z = v[..., 0], v[..., 1], v[..., 2]
-    out = x * x
-    out += y * y
-    out += z * z
-    return np.sqrt(out, out=out)
 
 
 def normalize(v: np.ndarray, n: Optional[np.ndarray] = None) -> np.ndarray:

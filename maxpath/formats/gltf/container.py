@@ -15,7 +15,7 @@ import stat
 import struct
 import urllib.parse
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import List, Optional, Sequence
 
 from ...atomic import atomic_outputs
 from ...errors import MaxpathError, OutputError
@@ -191,20 +191,17 @@ def save(doc: dict, blob: bytes, target: str, fmt: str, side: Optional[str] = No
         if doc.get("buffers") and "uri" not in doc["buffers"][0]:
             doc["buffers"][0]["uri"] = data_uri(blob)
         with atomic_outputs(target) as (tmp,):
-            _write_file(tmp, json.dumps(doc, indent=1).encode(), target)
+            _write_file(tmp, [json.dumps(doc, indent=1).encode()], target)
         return
     with atomic_outputs(side, target) as (tmp_bin, tmp):
-        _write_file(tmp_bin, blob, side)
-        _write_file(tmp, json.dumps(doc, indent=1).encode(), target)
+        _write_file(tmp_bin, [blob], side)
+        _write_file(tmp, [json.dumps(doc, indent=1).encode()], target)
 
 
-def _write_file(path: str, data, target: str) -> None:
-    """``data``: bytes, or a list of parts written one after the other."""
+def _write_file(path: str, parts: Sequence[bytes], target: str) -> None:
+    """Write ``parts`` one after the other (a GLB's BIN chunk is not joined into a copy)."""
     try:
         with open(path, "wb") as fh:
-            if isinstance(data, list):
-                fh.writelines(data)
-            else:
-                fh.write(data)
+            fh.writelines(parts)
     except OSError as e:
         raise OutputError(f"{target}: cannot write: {e.strerror}") from None
