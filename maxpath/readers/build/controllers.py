@@ -1,0 +1,168 @@
+"""Position and rotation controllers (scene-format.md, versions 1 and 3): one builder per controller
+kind, by the field that holds it."""
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Callable, Dict
+
+from ...errors import SceneError
+from ...model import (ConstantCurve, Curve, IDENTITY_QUAT, KeyedCurve, LinearKey, LookAt, LookAtTarget,
+                      PathConstraint, PathTarget, PositionLayer, PositionList, PositionValue,
+                      RotationLayer, RotationList, RotationValue, Shape, Time)
+from .fields import (Consequence, Fields, arr, axis, boolean, choice, guard, join, quaternion, string,
+                     vector)
+from .curves import curve
+from .values import local_rotation, vector_source
+
+
+PC_FIELDS = ("paths", "percent", "follow", "bank", "bank_amount", "smoothness",
+             "allow_upside_down", "constant_velocity", "loop", "relative", "relative_offset",
+             "axis", "flip")
+
+
+def path_constraint(v, ptr, ctx, tb, shapes: Dict[str, Shape], time: Time):
+    f = Fields(v, ptr, ctx, PC_FIELDS, "a path_constraint object")
+    raw = f.req("paths", arr, "an array of paths", 1, None, "path")
+    paths = [guard(ctx, _path_target, p, join(f.at("paths"), i), ctx, tb, shapes)
+             for i, p in enumerate(raw)]
+    default_percent: Curve
+    if time.start == time.end or tb.to_ticks(time.start) == tb.to_ticks(time.end):
+        # section 2: the default percent curve of an empty range (also one within a tick)
+        default_percent = ConstantCurve(0.0)
+    else:
+        default_percent = KeyedCurve("linear", (LinearKey(time.start, 0.0), LinearKey(time.end, 100.0)))
+    percent = f.opt("percent", default_percent, curve, ctx, tb)
+    fields = dict(
+        follow=f.opt("follow", False, boolean), bank=f.opt("bank", False, boolean),
+        bank_amount=f.opt("bank_amount", ConstantCurve(0.5), curve, ctx, tb),
+        smoothness=f.opt("smoothness", ConstantCurve(0.5), curve, ctx, tb),
+        allow_upside_down=f.opt("allow_upside_down", False, boolean),
+        constant_velocity=f.opt("constant_velocity", True, boolean),
+        loop=f.opt("loop", True, boolean), relative=f.opt("relative", False, boolean),
+        relative_offset=f.opt("relative_offset", (0.0, 0.0, 0.0), vector, 3),
+        axis=f.opt("axis", 0, axis), flip=f.opt("flip", False, boolean))
+    if any(p is None for p in paths):  # validate mode: each bad path was reported on its own
+        raise Consequence("a path has problems", f.at("paths"))
+    return PathConstraint(tuple(paths), percent, **fields)
+
+
+def _path_target(p, pp, ctx, tb, shapes):
+    pf = Fields(p, pp, ctx, ("shape", "weight"), "a path object")
+    shape = pf.req("shape", string)
+    weight = pf.opt("weight", ConstantCurve(50.0), curve, ctx, tb)
+    if shape not in shapes:
+        if shape in ctx.failed_names:  # that shape has problems of its own, reported already
+            raise Consequence(f"shape {shape!r} has problems", pf.at("shape"))
+        names = ", ".join(shapes) if shapes else "none"
+        raise SceneError(f"no shape named {shape!r} (shapes: {names})", pf.at("shape"))
+    return PathTarget(shape, weight)
+
+
+def position_value(v, ptr, ctx, tb, shapes, time):
+    return PositionValue(vector_source(v, ptr, ctx, tb))
+
+
+LAYER_FIELDS = ("weight", "name")
+
+
+def _position_layer(v, ptr, ctx, tb, shapes, time):
+    f = Fields(v, ptr, ctx, LAYER_FIELDS + ("base_position", "path_constraint", "position"),
+               "a position layer")
+    given = [k for k in ("path_constraint", "position") if k in f.d]
+    if len(given) != 1:
+        raise SceneError("a position layer holds exactly one of 'path_constraint' and 'position'"
+                         + (", got both" if len(given) == 2 else ""), ptr)
+    if given[0] == "path_constraint":
+        controller = f.req("path_constraint", path_constraint, ctx, tb, shapes, time)
+        base = f.opt("base_position", None, vector, 3)
+        if base is not None:
+            controller = replace(controller, base_position=base)
+    else:
+        if "base_position" in f.d:
+            raise SceneError("base_position goes with a path_constraint layer", f.at("base_position"))
+        controller = f.req("position", position_value, ctx, tb, shapes, time)
+    return PositionLayer(controller, f.opt("weight", ConstantCurve(100.0), curve, ctx, tb),
+                         f.opt("name", None, string))
+
+
+def position_list(v, ptr, ctx, tb, shapes, time):
+    f = Fields(v, ptr, ctx, ("average", "layers"), "a position_list object")
+    raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_keys, "layer")
+    layers = [guard(ctx, _position_layer, x, join(f.at("layers"), i), ctx, tb, shapes, time)
+              for i, x in enumerate(raw)]
+    if any(x is None for x in layers):
+        raise Consequence("a layer has problems", f.at("layers"))
+    return PositionList(tuple(layers), f.opt("average", False, boolean))
+
+
+UP_CONTROLS = ("axis_alignment", "look_at")
+
+
+LOOK_AT_FIELDS = ("targets", "target_axis", "target_axis_flip", "upnode", "up_control", "upnode_axis",
+                  "source_up_axis", "source_up_axis_flip", "relative", "relative_offset",
+                  "orientation_offset")
+
+
+def _look_at_target(v, ptr, ctx, tb):
+    f = Fields(v, ptr, ctx, ("node", "weight"), "a target object")
+    return LookAtTarget(f.req("node", string, "a node's or object's name"),
+                        f.opt("weight", ConstantCurve(50.0), curve, ctx, tb))
+
+
+def look_at(v, ptr, ctx, tb, shapes=None, time=None):
+    f = Fields(v, ptr, ctx, LOOK_AT_FIELDS, "a look_at object")
+    raw = f.req("targets", arr, "an array of targets", 1, ctx.limits.max_keys, "target")
+    targets = tuple(_look_at_target(t, join(f.at("targets"), i), ctx, tb) for i, t in enumerate(raw))
+    seen: Dict[str, int] = {}
+    for i, t in enumerate(targets):
+        if t.node in seen:
+            raise SceneError(f"{t.node!r} is a target twice (also at {f.at('targets')}/{seen[t.node]}): "
+                             "3ds Max refuses that", join(join(f.at("targets"), i), "node"))
+        seen[t.node] = i
+    return LookAt(targets, f.opt("target_axis", 0, axis), f.opt("target_axis_flip", False, boolean),
+                  f.opt("upnode", None, string, "a node's or object's name"),
+                  f.opt("up_control", "axis_alignment", choice, UP_CONTROLS),
+                  f.opt("upnode_axis", 2, axis), f.opt("source_up_axis", 2, axis),
+                  f.opt("source_up_axis_flip", False, boolean), f.opt("relative", False, boolean),
+                  f.opt("relative_offset", IDENTITY_QUAT, quaternion),
+                  f.opt("orientation_offset", IDENTITY_QUAT, quaternion))
+
+
+def _rotation_layer(v, ptr, ctx, tb, shapes, time):
+    f = Fields(v, ptr, ctx, LAYER_FIELDS + ("rotation", "look_at"), "a rotation layer")
+    given = [k for k in ("rotation", "look_at") if k in f.d]
+    if len(given) != 1:
+        raise SceneError("a rotation layer holds exactly one of 'rotation' and 'look_at'"
+                         + (", got both" if len(given) == 2 else ""), ptr)
+    if given[0] == "rotation":
+        controller = RotationValue(f.req("rotation", local_rotation, ctx))
+    else:
+        controller = f.req("look_at", look_at, ctx, tb)
+    return RotationLayer(controller, f.opt("weight", ConstantCurve(100.0), curve, ctx, tb),
+                         f.opt("name", None, string))
+
+
+def rotation_list(v, ptr, ctx, tb, shapes, time):
+    f = Fields(v, ptr, ctx, ("average", "layers"), "a rotation_list object")
+    raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_keys, "layer")
+    layers = [guard(ctx, _rotation_layer, x, join(f.at("layers"), i), ctx, tb, shapes, time)
+              for i, x in enumerate(raw)]
+    if any(x is None for x in layers):
+        raise Consequence("a layer has problems", f.at("layers"))
+    return RotationList(tuple(layers), f.opt("average", False, boolean))
+
+
+def rotation_value(v, ptr, ctx, tb, shapes, time):
+    return RotationValue(local_rotation(v, ptr, ctx))
+
+
+# The position and rotation controllers an object can have, by the field that holds each (one
+# builder per controller kind; scene-format.md). A new kind is one entry here and one module in
+# maxpath.controllers.
+POSITION_CONTROLLERS: Dict[str, Callable] = {"path_constraint": path_constraint,
+                                             "position_list": position_list,
+                                             "position": position_value}
+
+
+ROTATION_CONTROLLERS: Dict[str, Callable] = {"local_rotation": rotation_value,
+                                             "rotation_list": rotation_list, "look_at": look_at}

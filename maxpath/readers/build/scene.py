@@ -1,0 +1,78 @@
+"""The root of a scene: its format version, source, units and time, then its shapes, objects and nodes,
+checked together."""
+from __future__ import annotations
+
+from typing import Any, Optional
+
+from ...errors import SceneError
+from ...model import Scene, Time, Units
+from ...timebase import Timebase
+from .fields import (BuildContext, Fields, arr, choice, guard, join, needs_v2, number, obj, string,
+                     unique, within)
+from .shapes import build_shape
+from .objects import build_object
+from .nodes import build_node
+from .hierarchy import check_hierarchy
+
+
+SOURCE_FIELDS = ("application", "file", "exported", "exporter")
+
+
+ROOT_FIELDS = ("maxpath", "source", "units", "time", "shapes", "objects", "nodes")
+
+
+VERSIONS = (1, 2, 3)
+
+
+def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Scene:
+    f = Fields(tree, "", ctx, ROOT_FIELDS, "an object at the root")
+    if "maxpath" not in f.d:
+        raise SceneError("missing required field 'maxpath' (the format version, 1, 2 or 3): is this "
+                         "a maxpath scene?", "")
+    version = f.d["maxpath"]
+    if isinstance(version, bool) or version not in VERSIONS:
+        raise SceneError(f"unsupported format version {version!r} (this maxpath reads versions 1, 2 "
+                         "and 3)", f.at("maxpath"))
+    ctx.version = int(version)
+    needs_v2(f, ctx, ("nodes",))
+    source = f.opt("source", {}, obj)
+    for key in SOURCE_FIELDS:  # free-form, but the documented fields are text
+        if key in source:
+            string(source[key], join(f.at("source"), key))
+    if "warnings" in source:  # the exporter's summary: a list of text
+        if not isinstance(source["warnings"], list):
+            raise SceneError("expected a list of strings (the exporter's warnings)",
+                             join(f.at("source"), "warnings"))
+        for i, w in enumerate(source["warnings"]):
+            string(w, join(join(f.at("source"), "warnings"), str(i)))
+    units = f.opt("units", {}, obj)
+    uf = Fields(units, f.at("units"), ctx, ("meters_per_unit",))
+    meters = uf.opt("meters_per_unit", 0.0254, within(1e-9, 1e6, "a number from 1e-9 to 1e6"))
+    tf = Fields(f.opt("time", {}, obj), f.at("time"), ctx, ("fps", "start", "end", "unit"))
+    unit = tf.opt("unit", "frame", choice, ("frame", "tick"))
+    fps = tf.opt("fps", 30.0, within(1e-3, 1e6, "a frame rate from 0.001 to 1e6"))
+    time = Time(fps, tf.opt("start", 0.0, number),
+                tf.opt("end", 100.0, number), unit)
+    if time.start > time.end:
+        raise SceneError(f"time.start ({time.start:g}) is after time.end ({time.end:g})", f.at("time"))
+    tb = Timebase(time.fps, time.unit)
+
+    raw_shapes = f.req("shapes", arr, "an array of shapes", 1, None, "shape")
+    shapes = [guard(ctx, build_shape, s, join(f.at("shapes"), i), ctx) for i, s in enumerate(raw_shapes)]
+    guard(ctx, unique, shapes, f.at("shapes"), "shape")
+    good_shapes = [s for s in shapes if s is not None]
+    ctx.failed_names = {raw.get("name") for raw, built in zip(raw_shapes, shapes, strict=True)
+                        if built is None and isinstance(raw, dict) and isinstance(raw.get("name"), str)}
+    by_name = {s.name: s for s in good_shapes}
+    raw_objects = f.req("objects", arr, "an array of objects", 1, ctx.limits.max_objects, "object")
+    objects = [guard(ctx, build_object, o, join(f.at("objects"), i), ctx, tb, by_name, time)
+               for i, o in enumerate(raw_objects)]
+    guard(ctx, unique, objects, f.at("objects"), "object")
+    raw_nodes = f.opt("nodes", [], arr, "an array of nodes", 0, ctx.limits.max_objects, "node")
+    nodes = [guard(ctx, build_node, n, join(f.at("nodes"), i), ctx, tb) for i, n in enumerate(raw_nodes)]
+    guard(ctx, check_hierarchy, nodes, objects, f.at("nodes"), f.at("objects"), ctx.version,
+           ctx.limits.max_depth)
+    good_objects = [o for o in objects if o is not None]
+    good_nodes = [n for n in nodes if n is not None]
+    return Scene(tuple(good_shapes), tuple(good_objects), Units(meters), time, dict(source),
+                 ctx.version, file, tuple(good_nodes))

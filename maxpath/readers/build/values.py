@@ -1,0 +1,104 @@
+"""Values objects and nodes share: a local rotation or scale (static or sampled), a vector source, link
+inheritance flags, a reference track, a camera, a USD prim path."""
+from __future__ import annotations
+
+import re
+
+from ...errors import SceneError
+from ...model import (Camera, ConstantCurve, Curve, FOV_TYPES, Inherit, Reference, SampledCurve,
+                      SampledQuaternions, SampledVectors, VectorCurves)
+from .fields import (Fields, MAX_MAGNITUDE, arr, booleans3, choice, join, matrix3, number, positive,
+                     quaternion, sampled, string, type_name, vector, vector3, within)
+from .curves import curve
+
+
+def reference(v, ptr, ctx):
+    f = Fields(v, ptr, ctx, ("times", "transforms"), "a reference object")
+    times = f.req("times", arr, "an array of times", 1, ctx.limits.max_keys, "time")
+    mats = f.req("transforms", arr, "an array of Matrix3", 1, ctx.limits.max_keys, "transform")
+    if len(times) != len(mats):
+        raise SceneError(f"expected as many transforms as times ({len(times)}), got {len(mats)}",
+                         f.at("transforms"))
+    return Reference(tuple(number(t, join(f.at("times"), i)) for i, t in enumerate(times)),
+                     tuple(matrix3(m, join(f.at("transforms"), i)) for i, m in enumerate(mats)))
+
+
+def local_rotation(v, ptr, ctx):
+    if isinstance(v, dict):
+        if ctx.version < 2:
+            raise SceneError("a sampled local_rotation needs format version 2 (declare \"maxpath\": 2)", ptr)
+        return SampledQuaternions(*sampled(v, ptr, ctx, "quaternions", quaternion, "quaternions"))
+    return quaternion(v, ptr)
+
+
+def local_scale(v, ptr, ctx):
+    if isinstance(v, dict):
+        if ctx.version < 2:
+            raise SceneError("a sampled local_scale needs format version 2 (declare \"maxpath\": 2)", ptr)
+        return SampledVectors(*sampled(v, ptr, ctx, "vectors", vector3, "vectors"))
+    return vector(v, ptr, 3)
+
+
+CAMERA_FIELDS = ("fov", "fov_type", "aspect", "film_width_mm", "near", "far", "target_distance")
+
+
+def _fov_values(c: Curve):
+    if isinstance(c, ConstantCurve):
+        return [c.value]
+    if isinstance(c, SampledCurve):
+        return list(c.values)
+    return [k.value for k in c.keys]
+
+
+def camera(v, ptr, ctx, tb):
+    f = Fields(v, ptr, ctx, CAMERA_FIELDS, "a camera object")
+    fov = f.opt("fov", ConstantCurve(45.0), curve, ctx, tb)
+    for value in _fov_values(fov):
+        if not 0.0 < value < 180.0:
+            raise SceneError(f"expected a field of view between 0 and 180 degrees (exclusive), "
+                             f"got {value:g}", f.at("fov"))
+    near = f.opt("near", None, within(0.0, MAX_MAGNITUDE, "a number >= 0"))
+    far = f.opt("far", None, positive)
+    if (near is None) != (far is None):
+        raise SceneError("near and far go together (3ds Max's manual clipping planes)",
+                         f.at("far" if far is None else "near"))
+    if near is not None and near >= far:
+        raise SceneError(f"near ({near:g}) must be less than far ({far:g})", f.at("near"))
+    # maxpath rules: beyond these, the outputs' lenses overflow (a focal length, an aperture)
+    return Camera(fov, f.opt("fov_type", "horizontal", choice, FOV_TYPES),
+                  f.opt("aspect", 1.3333333, within(1e-6, 1e6, "an aspect from 1e-6 to 1e6")),
+                  f.opt("film_width_mm", 36.0, within(1e-3, 1e6, "a film width from 0.001 to 1e6 mm")),
+                  near, far, f.opt("target_distance", None, positive))
+
+
+PRIM_PATH = re.compile(r"(/[^/]+)+")  # the schema's pattern too
+
+
+def prim_path(v, ptr):
+    text = string(v, ptr, "an absolute USD prim path")
+    if not PRIM_PATH.fullmatch(text):
+        raise SceneError(f"expected an absolute USD prim path such as /World/Car, got {text!r}", ptr)
+    return text
+
+
+def inherit_flags(v, ptr, ctx):
+    f = Fields(v, ptr, ctx, ("move", "rotate", "scale"), "an inherit object")
+    return Inherit(*(f.opt(k, (True, True, True), booleans3) for k in ("move", "rotate", "scale")))
+
+
+VECTOR_SOURCE_FIELDS = ("type", "start", "step", "vectors", "x", "y", "z")
+
+
+def vector_source(v, ptr, ctx, tb):
+    """[x, y, z], sampled vectors, or {"type": "xyz", "x": Curve, ...} (scene-format.md)."""
+    if isinstance(v, dict):
+        kind = v.get("type")
+        if kind == "xyz":
+            f = Fields(v, ptr, ctx, ("type", "x", "y", "z"), "an xyz position")
+            return VectorCurves(*(f.opt(k, ConstantCurve(0.0), curve, ctx, tb) for k in "xyz"))
+        if kind != "sampled":
+            got = repr(kind) if isinstance(kind, str) else type_name(kind)
+            raise SceneError(f"expected a type of \"sampled\" or \"xyz\", got {got}",
+                             join(ptr, "type") if "type" in v else ptr)
+        return SampledVectors(*sampled(v, ptr, ctx, "vectors", vector3, "vectors"))
+    return vector(v, ptr, 3, "[x, y, z], sampled vectors or an xyz position")
