@@ -21,7 +21,7 @@ from .curves import stack_curves
 from .hierarchy import LocalScale, NodeTransform
 from .model import (INHERIT_ALL, Inherit, Node, PathConstraint, RotationValue, SampledMatrices,
                     SampledQuaternions, SampledVectors, Scene, SceneObject)
-from .vectors import VectorTrack
+from .controllers.vectors import VectorTrack
 
 ORTHOGONAL = 1e-6        # 12.3's precondition: rows of P3 mutually orthogonal within this
 GIMBAL = 16 * 1.1920929e-07  # Shoemake's 16 * FLT_EPSILON (euler.h), 12.3

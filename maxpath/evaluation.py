@@ -13,7 +13,7 @@ import numpy as np
 
 from .diagnostics import Diagnostic
 from .model import Scene
-from .prs import computed
+from .entity_groups import computed
 from .scheduler import DEFAULT_CHUNK, Evaluator
 from .timeline import scene_frames
 

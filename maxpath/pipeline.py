@@ -34,7 +34,7 @@ from .formats.base import ChunksDisagree
 from .model import Camera, Node, Scene, SceneObject
 from .options import BakeOptions
 from .paths import prepare_paths
-from .prs import computed
+from .entity_groups import computed
 from .reduce import reduce_node
 from .scheduler import DEFAULT_CHUNK, Evaluator
 from .tables import SceneTables

@@ -24,7 +24,7 @@ from .controllers import RowError, Rows, conditions
 from .diagnostics import Diagnostic
 from .errors import MaxpathError
 from .model import Node, PositionList, RotationValue, Scene
-from .prs import (LEGACY_CONDITIONS, ChunkResult, Entity, Group, compile_group, depends_on, entity,
+from .entity_groups import (LEGACY_CONDITIONS, ChunkResult, Entity, Group, compile_group, depends_on, entity,
                   group_key)
 from .tables import SceneTables
 from .timebase import Timebase

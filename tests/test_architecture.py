@@ -15,7 +15,7 @@ PKG = os.path.join(ROOT, "maxpath")
 # the evaluator: curves, splines, the constraint, hierarchy, cameras, time, evaluation
 EVALUATOR = ["maxpath.timebase", "maxpath.model", "maxpath.curves", "maxpath.spline",
              "maxpath.controllers", "maxpath.controllers.path", "maxpath.controllers.rotation_value",
-             "maxpath.prs", "maxpath.tables", "maxpath.scheduler", "maxpath.timeline",
+             "maxpath.entity_groups", "maxpath.tables", "maxpath.scheduler", "maxpath.timeline",
              "maxpath.hierarchy", "maxpath.camera", "maxpath.rotations", "maxpath.diagnostics",
              "maxpath.evaluation", "maxpath.options", "maxpath.errors", "maxpath.worker",
              "maxpath.allocator"]

@@ -17,7 +17,7 @@ from hypothesis import given, note, settings
 from hypothesis import strategies as st
 
 import maxpath
-from maxpath.prs import group_key
+from maxpath.entity_groups import group_key
 from maxpath.curves import CurveStack, compile_curve, stack_curves
 from maxpath.readers import loads_scene
 from maxpath.timebase import Timebase

@@ -102,7 +102,7 @@ def _documented_codes():
 
 
 def _codes_in_the_package():
-    from maxpath.prs import LEGACY_CONDITIONS
+    from maxpath.entity_groups import LEGACY_CONDITIONS
     codes = set(conditions()) | set(LEGACY_CONDITIONS)
     for folder, _, files in os.walk(os.path.join(ROOT, "maxpath")):
         for f in files:

@@ -8,7 +8,7 @@ from typing import List, Sequence, Tuple
 import numpy as np
 
 from ..model import PositionValue
-from ..vectors import VectorTrack, vector_key
+from .vectors import VectorTrack, vector_key
 from .base import Rows, Running, Worlds
 
 

@@ -8,11 +8,11 @@ from typing import Sequence
 
 import numpy as np
 
-from .controllers.base import PerMember
-from .curves import stack_curves
-from .hierarchy import LocalScale
-from .model import SampledVectors, VectorCurves
-from .timebase import Timebase
+from .base import PerMember
+from ..curves import stack_curves
+from ..hierarchy import LocalScale
+from ..model import SampledVectors, VectorCurves
+from ..timebase import Timebase
 
 
 def vector_key(value) -> object:
