@@ -29,6 +29,7 @@ from .diagnostics import Diagnostic, in_file, selected
 from .pipeline import bake
 from .readers import load_scene
 from .scene_files import DEFAULT_GLOBS, is_selftest_manifest
+from .shards import Shard
 
 
 
@@ -163,33 +164,6 @@ def _stat_key(path: str) -> Optional[list]:
     except OSError:
         return None
     return [st.st_size, st.st_mtime_ns]
-
-
-@dataclass(frozen=True)
-class Shard:
-    """``--shard K/N``: the K-th of N parallel tasks (1-based, as job arrays number them). Jobs
-    are dealt round-robin in the order of their output paths relative to the output folder, so a
-    shard's share depends only on the scene list, never on the machine or the run."""
-    index: int
-    count: int
-
-    @classmethod
-    def parse(cls, text: str) -> "Shard":
-        m = re.fullmatch(r"\s*(\d+)\s*/\s*(\d+)\s*", text)
-        if not m or not 1 <= int(m.group(1)) <= int(m.group(2)):
-            raise UsageError(f"--shard {text!r}: expected K/N with 1 <= K <= N, e.g. 3/8")
-        return cls(int(m.group(1)), int(m.group(2)))
-
-    def select(self, jobs: List[Job], out_dir: str) -> List[Job]:
-        ordered = sorted(jobs, key=lambda j: os.path.relpath(j.output, out_dir))
-        return [j for i, j in enumerate(ordered) if i % self.count == self.index - 1]
-
-    @property
-    def record_name(self) -> str:
-        return f".maxpath-batch.shard-{self.index}-of-{self.count}.json"
-
-    def as_dict(self) -> dict:
-        return {"index": self.index, "count": self.count}
 
 
 def record_path(out_dir: str, shard: Optional[Shard] = None) -> str:
@@ -599,64 +573,3 @@ def write_report(path: str, results: List[JobResult], shard: Optional[Shard] = N
                  orphans: Sequence[Tuple[str, str]] = (), pruned: Sequence[str] = ()) -> None:
     doc = report_document(results, shard, orphans, pruned)
     write_bytes_atomic(path, (json.dumps(doc, indent=1) + "\n").encode())
-
-
-def merge_reports(docs: Sequence[Tuple[str, dict]]) -> dict:
-    """One report from the reports of a sharded batch (``maxpath batch-merge``): every shard
-    once, of one split, no output twice; the counts summed, the jobs in output order."""
-    if not docs:
-        raise UsageError("batch-merge: no reports given")
-    counts: set = set()
-    seen_shards: Dict[int, str] = {}
-    jobs: Dict[str, dict] = {}
-    orphans: Dict[str, str] = {}
-    pruned: List[str] = []
-    renamed: List[dict] = []
-    for path, doc in docs:
-        if not isinstance(doc, dict) or not isinstance(doc.get("jobs"), list):
-            raise UsageError(f"{path}: not a maxpath batch report (no \"jobs\" list)")
-        shard = doc.get("shard")
-        if isinstance(shard, dict):
-            k, n = shard.get("index"), shard.get("count")
-            if not (isinstance(k, int) and isinstance(n, int) and 1 <= k <= n):
-                raise UsageError(f"{path}: /shard: expected an index and a count with 1 <= index <= count")
-            if counts and n not in counts:
-                raise UsageError(f"{path}: shard {k}/{n}: the other reports come from a different "
-                                 f"split (N={min(counts)})")
-            counts.add(n)
-            if k in seen_shards:
-                raise UsageError(f"{path}: shard {k}/{n} is also {seen_shards[k]}")
-            seen_shards[k] = path
-        for job in doc["jobs"]:
-            out = job.get("output") if isinstance(job, dict) else None
-            if not isinstance(out, str) or job.get("status") not in ("converted", "skipped", "failed",
-                                                                      "not tried"):
-                raise UsageError(f"{path}: /jobs: expected objects with an output and a status")
-            if out in jobs:
-                raise UsageError(f"{path}: {out} is in two reports: were they made by one split?")
-            jobs[out] = job
-        for o in doc.get("orphans") or []:
-            if isinstance(o, dict) and isinstance(o.get("output"), str):
-                orphans[o["output"]] = str(o.get("source", ""))
-        pruned += [p for p in doc.get("pruned") or [] if isinstance(p, str) and p not in pruned]
-        renamed += [g for g in doc.get("renamed") or [] if isinstance(g, dict) and g not in renamed]
-    if counts:
-        n = counts.pop()
-        missing = [k for k in range(1, n + 1) if k not in seen_shards]
-        if missing:
-            raise UsageError(f"batch-merge: shard {', '.join(f'{k}/{n}' for k in missing)} missing: "
-                             f"its report was not given (or its task did not finish)")
-        if len(seen_shards) != len(docs):
-            raise UsageError("batch-merge: some reports are of a sharded batch, some are not")
-    ordered = [jobs[k] for k in sorted(jobs)]
-    status = [j["status"] for j in ordered]
-    doc_out: Dict[str, object] = {
-        "converted": status.count("converted"), "skipped": status.count("skipped"),
-        "failed": status.count("failed"), "not_tried": status.count("not tried"),
-        "renamed": renamed,
-        "warnings": sum(len(j.get("warnings") or []) for j in ordered),
-        "orphans": [{"output": o, "source": s} for o, s in sorted(orphans.items()) if o not in pruned],
-        "pruned": sorted(pruned),
-        "jobs": ordered,
-        "merged_from": [p for p, _ in docs]}
-    return doc_out

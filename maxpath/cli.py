@@ -813,16 +813,14 @@ def batch_merge(reports, output, quiet, verbose, **_limits):
     reports do not make one batch."""
     _apply_verbosity(quiet, verbose)
     from .atomic import check_target, write_bytes_atomic
-    from .batch import merge_reports
+    from .batch_merge import merge_reports, summary
     check_target(output, reports, "one of the reports")
     from .jsonfiles import read_json_file
     docs = [(path, read_json_file(path, "batch report")) for path in reports]
     merged = merge_reports(docs)
     write_bytes_atomic(output, (json.dumps(merged, indent=1) + "\n").encode())
     bad = merged["failed"] + merged["not_tried"]
-    info(f"{merged['converted']} converted, {merged['skipped']} skipped, {merged['failed']} failed"
-         + (f", {merged['not_tried']} not tried" if merged["not_tried"] else "")
-         + f" in {plural(len(reports), 'report')} -> {output}")
+    info(summary(merged, len(reports), output))
     click.get_current_context().exit(ExitCode.DIFFERENT if bad else ExitCode.OK)
 
 

@@ -1,0 +1,179 @@
+"""``maxpath batch-merge``: one report from the reports of a sharded batch.
+
+A report is read as a scene or a manifest is: its shape is checked first (every field the merge
+reads, of the type ``batch --report`` writes), and a report that does not have it is refused
+in one line naming the file, the field (a JSON pointer) and what was expected. The merge is
+linear in the reports' entries, and a split's missing shards are counted, never listed whole.
+"""
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Dict, List, Sequence, Tuple
+
+from .errors import UsageError
+from .shards import shard_problem
+from .text import listing, plural, quote
+
+STATUSES = ("converted", "skipped", "failed", "not tried")
+COUNTS = ("converted", "skipped", "failed", "not_tried", "warnings")
+JOB_TEXT = ("source", "message", "note")   # optional strings of a job
+JOB_LISTS = ("warnings", "codes")          # optional lists of strings of a job
+
+
+def _kind(v: Any) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, (int, float)):
+        return "a number"
+    if isinstance(v, str):
+        return "a string"
+    return "an array" if isinstance(v, list) else "an object" if isinstance(v, dict) else type(v).__name__
+
+
+class _Report:
+    """One report's fields, each checked as it is read."""
+
+    def __init__(self, path: str, doc: Any):
+        self.path = path
+        if not isinstance(doc, dict) or not isinstance(doc.get("jobs"), list):
+            raise UsageError(f"{path}: not a maxpath batch report (no \"jobs\" list)")
+        self.doc = doc
+
+    def fail(self, where: str, expected: str, got: Any):
+        raise UsageError(f"{self.path}: {where}: expected {expected}, got {_kind(got)}")
+
+    def text(self, v: Any, where: str) -> str:
+        if not isinstance(v, str):
+            self.fail(where, "a string", v)
+        return v
+
+    def texts(self, v: Any, where: str) -> List[str]:
+        if not isinstance(v, list):
+            self.fail(where, "an array of strings", v)
+        for i, item in enumerate(v):
+            self.text(item, f"{where}/{i}")
+        return v
+
+    def objects(self, key: str) -> List[dict]:
+        v = self.doc.get(key, [])
+        if not isinstance(v, list):
+            self.fail(f"/{key}", "an array", v)
+        for i, item in enumerate(v):
+            if not isinstance(item, dict):
+                self.fail(f"/{key}/{i}", "an object", item)
+        return v
+
+    def checked(self) -> "_Report":
+        doc = self.doc
+        for key in COUNTS:
+            v = doc.get(key, 0)
+            if type(v) is not int or v < 0:
+                self.fail(f"/{key}", "a count (an integer >= 0)", v)
+        for i, job in enumerate(self.objects("jobs")):
+            where = f"/jobs/{i}"
+            self.text(job.get("output"), f"{where}/output")
+            if job.get("status") not in STATUSES:
+                status = job.get("status")
+                got = quote(status) if isinstance(status, str) else _kind(status)
+                raise UsageError(f"{self.path}: {where}/status: expected one of "
+                                 f"{', '.join(STATUSES)}, got {got}")
+            for key in JOB_TEXT:
+                if key in job:
+                    self.text(job[key], f"{where}/{key}")
+            for key in JOB_LISTS:
+                if key in job:
+                    self.texts(job[key], f"{where}/{key}")
+            if "seconds" in job and (isinstance(job["seconds"], bool)
+                                     or not isinstance(job["seconds"], (int, float))):
+                self.fail(f"{where}/seconds", "a number", job["seconds"])
+        for i, group in enumerate(self.objects("renamed")):
+            self.text(group.get("why"), f"/renamed/{i}/why")
+            for key in ("sources", "outputs"):
+                self.texts(group.get(key), f"/renamed/{i}/{key}")
+        for i, orphan in enumerate(self.objects("orphans")):
+            for key in ("output", "source"):
+                self.text(orphan.get(key), f"/orphans/{i}/{key}")
+        self.texts(doc.get("pruned", []), "/pruned")
+        shard = doc.get("shard")
+        if shard is not None:
+            if not isinstance(shard, dict):
+                self.fail("/shard", "an object with an index and a count", shard)
+            problem = shard_problem(shard.get("index"), shard.get("count"))
+            if problem:
+                raise UsageError(f"{self.path}: /shard: {problem}")
+        return self
+
+
+def _same_output(path: str) -> str:
+    """The one spelling of an output path (``out/./a.usda`` is ``out/a.usda``)."""
+    return os.path.normpath(path)
+
+
+def merge_reports(docs: Sequence[Tuple[str, Any]]) -> dict:
+    """One report from the reports of a sharded batch: every shard once, of one split, no output
+    twice (however it is spelled); the counts summed, the jobs in output order."""
+    if not docs:
+        raise UsageError("batch-merge: no reports given")
+    reports = [_Report(path, doc).checked() for path, doc in docs]
+    split = None        # the count N of the split, from the first sharded report
+    seen_shards: Dict[int, str] = {}
+    jobs: Dict[str, Tuple[dict, str]] = {}   # one spelling of the output -> (job, report)
+    orphans: Dict[str, str] = {}
+    pruned: Dict[str, None] = {}             # in the order met, each once
+    renamed: Dict[str, dict] = {}            # each group once (by its content)
+    for r in reports:
+        shard = r.doc.get("shard")
+        if shard is not None:
+            k, n = shard["index"], shard["count"]
+            if split is not None and n != split:
+                raise UsageError(f"{r.path}: shard {k}/{n}: the other reports come from a different "
+                                 f"split (N={split})")
+            split = n
+            if k in seen_shards:
+                raise UsageError(f"{r.path}: shard {k}/{n} is also {seen_shards[k]}")
+            seen_shards[k] = r.path
+        for job in r.doc["jobs"]:
+            key = _same_output(job["output"])
+            if key in jobs:
+                other = jobs[key][1]
+                where = "twice in that report" if other == r.path else f"also in {other}"
+                raise UsageError(f"{r.path}: {quote(job['output'])} is {where}: were the reports "
+                                 "made by one split?")
+            jobs[key] = (job, r.path)
+        for o in r.objects("orphans"):
+            orphans[o["output"]] = o["source"]
+        pruned.update((p, None) for p in r.doc.get("pruned", []))
+        for g in r.objects("renamed"):
+            renamed.setdefault(json.dumps(g, sort_keys=True), g)
+    if split is not None:
+        if len(seen_shards) != len(reports):
+            raise UsageError("batch-merge: some reports are of a sharded batch, some are not")
+        missing = split - len(seen_shards)
+        if missing:
+            first = (k for k in range(1, split + 1) if k not in seen_shards)  # read only as listed
+            raise UsageError(f"batch-merge: {'shard' if missing == 1 else 'shards'} "
+                             f"{listing((f'{k}/{split}' for k in first), count=missing, show=str)} "
+                             f"missing: {'its report was' if missing == 1 else 'their reports were'} "
+                             "not given (or the task did not finish)")
+    ordered = [jobs[k][0] for k in sorted(jobs)]
+    tally = {s: 0 for s in STATUSES}
+    for j in ordered:
+        tally[j["status"]] += 1
+    return {"converted": tally["converted"], "skipped": tally["skipped"], "failed": tally["failed"],
+            "not_tried": tally["not tried"],
+            "renamed": list(renamed.values()),
+            "warnings": sum(len(j.get("warnings", ())) for j in ordered),
+            "orphans": [{"output": o, "source": s} for o, s in sorted(orphans.items()) if o not in pruned],
+            "pruned": sorted(pruned),
+            "jobs": ordered,
+            "merged_from": [r.path for r in reports]}
+
+
+def summary(merged: dict, reports: int, output: str) -> str:
+    """The line batch-merge prints."""
+    return (f"{merged['converted']} converted, {merged['skipped']} skipped, {merged['failed']} failed"
+            + (f", {merged['not_tried']} not tried" if merged["not_tried"] else "")
+            + f" in {plural(reports, 'report')} -> {output}")
