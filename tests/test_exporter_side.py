@@ -47,8 +47,8 @@ def _script_fields(path):
         text = fh.read()
     names = set(re.findall(r'\\"([a-z_0-9]+)\\": ', text))
     names |= set(re.findall(r'#\("([a-z_]+)", ', text))
-    names |= set(re.findall(r'sampledBlock "([a-z_]+)"', text))
-    for a, b in re.findall(r'format ", \\"%\\": %[^(]*\(if [^)]* then "([a-z_]+)" else "([a-z_]+)"\)', text):
+    names |= set(re.findall(r'sampled(?:Block|Head) "([a-z_]+)"', text))
+    for a, b in re.findall(r'format "[^"]*\\"%\\": [^(]*\(if [^)]* then "([a-z_]+)" else "([a-z_]+)"\)', text):
         names |= {a, b}
     return names
 
@@ -70,6 +70,20 @@ def test_the_script_writes_every_part_of_version_3():
             "target_axis_flip", "upnode", "up_control", "upnode_axis", "source_up_axis",
             "source_up_axis_flip", "relative_offset", "orientation_offset", "look_at_controller",
             "target", "use_target_as_up", "roll", "position", "rotation", "reference"} <= fields
+
+
+def test_the_script_writes_every_part_of_version_4():
+    """Anchors in place of the constants 3ds Max hides, and a camera's own reference values
+    (scene-format.md, Version 4)."""
+    with open(EXPORTER, encoding="utf-8") as fh:
+        text = fh.read()
+    fields = _script_fields(EXPORTER)
+    assert {"anchors", "time", "transform", "relative_offset", "base_position", "orientation_offset",
+            "fov", "aspect", "near", "far", "times", "transforms"} <= fields
+    for member in ("relative_offset", "base_position"):
+        assert f'\\"{member}\\": \\"anchor\\"' in text
+    assert '\\"%\\": \\"anchor\\"}" (if la.relative then "relative_offset" else "orientation_offset")' in text
+    assert 'exporterName = "maxpath_export.ms 4.0"' in text
 
 
 def test_the_rig_sample_verifies_and_is_version_3():

@@ -1,6 +1,6 @@
 /*
-maxpath_export.ms 3.0 -- write path-constrained objects, and the rig around them, as a maxpath
-scene (format 1, 2 or 3: the lowest version that holds what the scene has).
+maxpath_export.ms 4.0 -- write path-constrained objects, and the rig around them, as a maxpath
+scene (format 1 to 4: the lowest version that holds what the scene has).
 
 Loading this file defines things and does nothing else (no dialog, no export), so that batch
 scripts can use it:
@@ -8,57 +8,72 @@ scripts can use it:
     fileIn @"C:\tools\maxpath\exporters\3dsmax\maxpath_export.ms"
     maxpathExport (selection as array) @"C:\out\shot010.json"   -- true, or false with the reason
                                                                   -- printed in the Listener
+    maxpathExport (selection as array) @"C:\out\shot010.json" references:false
+                                                                  -- without reference blocks
     maxpathExportDialog()                                         -- asks for a file, exports the
                                                                   -- selection (menus, toolbars)
 
+3ds Max is only read. The exporter creates no node, copies no controller, sets no property of a
+scene node, adds no undo record and leaves the file's modified flag alone: every value is read
+with `at time` (the time slider never moves). The constants 3ds Max captures inside its
+controllers and never exposes (a Path Constraint's Relative offset and base position, a
+LookAt_Constraint's Keep Initial Offset or Set Orientation offset) are written as "anchor", and
+the object's own world transform at anchor times (`at time t $obj.transform`) goes with them:
+maxpath solves each constant so that its evaluation reproduces the anchor (format version 4,
+docs/semantics.md section 16). An object whose constants one set of anchors cannot determine is
+sampled (its world transform per frame) and named in the export summary.
+
+The one exception is a shape that 3ds Max has to collapse before its knots can be read (a shape
+with modifiers, or a parametric one: Circle, Helix, Rectangle...): one function,
+copiedShapeKnots, copies it under strict rules (one copy per frame read, no parent, a fresh PRS
+transform controller, its object transform checked to be the identity) and deletes the copy by
+identity, even on an error or Esc; the summary names every such shape. An Editable Spline or
+Line without modifiers is read from the shape itself.
+
 What it writes (docs/scene-format.md, docs/exporter.md):
-- the shapes the constraints follow, as 3ds Max evaluates them (modifiers included), in the
-  shape's object space; the shape's object transform, sampled per frame when animated;
-- each constrained object's position controller: a Path Constraint, or a Position_List of path
-  and offset layers with their weights and Average flag (version 3); its rotation controller:
-  a rotation value, a Rotation_List, a LookAt_Constraint (version 3), or, for controllers the
-  format does not have (an Orientation constraint, a legacy LookAt on a path), the world
-  rotation sampled per frame and named in the export summary; its scale;
-- the nodes around them: ancestors (their world transforms), children of constrained objects
-  (their local transforms and Link Info inheritance flags, version 3), look-at targets and
-  upnodes, Target cameras and lights (the LookAt controller as data), cameras' lenses;
-- a reference block per object and computed node: $node.transform at every frame, for
-  `maxpath verify`;
+- the shapes the constraints follow, in the shape's object space; the shape's object transform,
+  sampled per frame when animated;
+- each constrained object's position controller (a Path Constraint, or a Position_List of path
+  and offset layers), its rotation controller (a value, a Rotation_List, a LookAt_Constraint; or
+  its world rotation sampled per frame when the format does not have the controller), its scale;
+- the nodes around them: ancestors (their world transforms), children of the selected objects
+  (their local transforms and Link Info flags), look-at targets and upnodes, Target cameras and
+  lights (the LookAt controller as data), cameras' lenses;
+- anchors where a constant is "anchor";
+- a reference block per object and computed node ($node.transform at every frame, and a
+  camera's field of view, aspect and clipping as 3ds Max reports them), for `maxpath verify`;
 - the export summary (what a bake cannot match, and every fallback), in the Listener and in the
   file's "source" block.
 
-The user's scene is never edited: values are read with `at time`, never by moving the time
-slider; the few measurements that need a changed controller run on temporary helpers (a Point
-carrying a copy of the node's transform controller: no geometry, no modifiers) and temporary
-shape copies, each created, edited and deleted inside one `undo off` context, and only nodes
-this script created (kept by identity in `made`) are ever deleted. The time slider, Auto Key,
-the undo stack and the file's modified flag are as they were; the output file is opened only
-when every value is gathered.
-
-Points only 3ds Max itself can settle are each in one named function below (tangentPerFrame,
-keyValueScale, keyTangentScale, inheritSenses, listFullWeight) and listed in docs/exporter.md;
-the self-test in tests/ probes each of them.
+The file is written as it goes to <path>.partial and renamed to <path> at the end; the progress
+bar's Cancel or Esc stops the export, removes the partial file and leaves the scene as it was.
+Memory holds one object's frames at a time.
 */
 
 struct MaxpathExporter
 (
-    exporterName = "maxpath_export.ms 3.0",
+    exporterName = "maxpath_export.ms 4.0",
     startF = 0,
     endF = 0,
     warnings = #(),         -- the export summary: what a bake will not match, and why
     gathering = "",         -- what is being gathered, for an error's message
+    failure = undefined,    -- why the last export failed (the self-test records it)
     version = 1,            -- the lowest format version that holds what was written
-    made = #(),             -- nodes this script created, by identity: the only ones it deletes
-    renamedNodes = #(),     -- nodes whose name another node had first, and the names they get
-    renamedNames = #(),
-    renamesNoted = #(),     -- indices of the renames already in the summary
     extraSource = "",       -- more "source" fields (JSON members), e.g. the self-test's case
-    sense = undefined,      -- inheritSenses(), measured once when needed
-    fullWeight = undefined, -- listFullWeight(), measured once when needed
-    objectNodes = #(),      -- the nodes written as objects, in order
+    writeReferences = true, -- reference blocks (maxpath verify); streamed, never held whole
+    out = undefined,        -- the stream the file is written to
+    nameIndex = undefined,  -- Dictionary: a name -> the node, or the array of nodes, that have it
+    dupNames = undefined,   -- Dictionary: a shared name -> #(nodes by handle, their file names)
+    renamesNoted = #(),     -- nodes whose rename is already in the summary
+    objectNodes = #(),      -- the nodes written as objects, in order, and the plan of each
+    objectPlans = #(),
     plainNodes = #(),       -- the nodes written as nodes, in order, and how: #world | #local | #lookat
     plainKinds = #(),
-    knotCache = #(),        -- #(shape, knots text) of the start frame: each shape copied once per frame
+    roots = #(),            -- the nodes the user gave: descendants are walked from these only
+    cacheNodes = #(),       -- world transforms per frame of the last two nodes read (one object
+    cacheWorlds = #(),      -- and its parent): one evaluation per frame shared by every read
+    progressDone = 0,
+    progressTotal = 1,
 
     -- --- the points only 3ds Max can settle (docs/exporter.md, "Unverified") -----------------
 
@@ -71,26 +86,25 @@ struct MaxpathExporter
     -- not zero: the shown value at the key's time over the key's value. 1 when every key is zero.
     -- A ratio within 1e-4 of 1, 100, 0.01, 180/pi or pi/180 is taken as exactly that.
     fn keyValueScale ctrl src = (
-        local scale = 1.0
+        local shown = 1.0
         local found = false
         for i = 1 to ctrl.keys.count while not found do (
             local k = ctrl.keys[i]
             if (abs k.value) > 1e-6 then (
                 local r = (valueAt src k.time) / k.value
-                scale = r
+                shown = r
                 for c in #(1.0, 100.0, 0.01, 180.0 / pi, pi / 180.0) do
-                    if (abs (r - c)) <= 1e-4 * (abs c) then scale = c
+                    if (abs (r - c)) <= 1e-4 * (abs c) then shown = c
                 found = true
             )
         )
-        scale
+        shown
     ),
 
     -- The factor from a Bezier key's out tangent, as MAXScript reports it times tangentPerFrame,
     -- to a slope per frame of the shown value: measured on the track itself, from the shown value
-    -- 4 ticks after a key whose out tangent is not flat, and snapped to the value scale or to 1
-    -- (the reference does not say whether tangents carry the dimension). Undefined when no key
-    -- can be measured: the value scale is then assumed (a note says so).
+    -- 4 ticks after a key whose out tangent is not flat, and snapped to the value scale or to 1.
+    -- Undefined when no key can be measured: the value scale is then assumed (a note says so).
     fn keyTangentScale ctrl src valueScale = (
         local measured = undefined
         local keys = ctrl.keys
@@ -111,62 +125,28 @@ struct MaxpathExporter
         measured
     ),
 
-    -- The senses of the inheritance bits: #(get, set), each true when a set bit means
-    -- "inherited". The SDK's own Get and Set have opposite senses, and the MAXScript reference is
-    -- read both ways, so both are measured, once, on two temporary helpers: a child given only
-    -- bit 1 whose parent moves along X; whether the child follows gives the set sense, and what
-    -- getInheritanceFlags then reads for bit 1 gives the get sense.
-    fn inheritSenses = (
-        if sense != undefined then return sense
-        local result = #(true, true)
-        undo off (
-            with animate off (
-                local a = keep (Point name:"maxpath probe parent" size:1)
-                local b = keep (Point name:"maxpath probe child" size:1)
-                b.parent = a
-                setInheritanceFlags b #{1} keepPos:false
-                a.position = [10, 0, 0]
-                local follows = (abs (b.transform.position.x - 10.0)) < 1e-3
-                local bits = getInheritanceFlags b
-                result = #(bits[1] == follows, follows)
-                drop b
-                drop a
-            )
-        )
-        sense = result
-        result
-    ),
-
-    fn inheritSense = ((inheritSenses())[1]),
-
-    -- What a Position_List reads for a layer at full weight (100, or 1 if MAXScript gives the
-    -- stored fraction: its help gives position_list.weight a default of #(1.0)): measured once on
-    -- a temporary helper's fresh list.
-    fn listFullWeight = (
-        if fullWeight != undefined then return fullWeight
-        local w = 100.0
-        undo off (
-            with animate off (
-                local h = keep (Point name:"maxpath probe list" size:1)
-                h.position.controller = Position_List()
-                local read = h.position.controller.weight[1]
-                if read != undefined and (abs (read - 1.0)) < 1e-6 then w = 1.0
-                drop h
-            )
-        )
-        fullWeight = w
-        w
-    ),
-
-    -- --- text ------------------------------------------------------------------------------------
+    -- --- the export's own state: progress, Esc, the summary ---------------------------------
 
     fn note msg = (appendIfUnique warnings msg),
 
     fn raiseVersion v = (if v > version then version = v),
 
+    -- the progress bar's Cancel (getProgressCancel also asks the user to confirm) or Esc
+    fn checkCancel = (
+        if getProgressCancel() or keyboard.escPressed then throw "cancelled (Esc or the progress bar's Cancel)"
+    ),
+
+    fn progressStep = (
+        progressDone += 1
+        local pct = amin 100.0 (100.0 * progressDone / (amax 1 progressTotal))
+        if not (progressUpdate pct) then throw "cancelled (the progress bar's Cancel)"
+    ),
+
+    -- --- text, written straight to the output stream -----------------------------------------
+
     -- %g in the C locale: formattedPrint follows the user's decimal separator before 3ds Max
     -- 2020.1 (no userLocale: keyword there), and %g never groups thousands, so a comma is the
-    -- decimal point
+    -- decimal point; any other decimal symbol is refused (the text must read back as a number)
     fn fmtNum v = (
         if classOf v == Integer then return (v as string)
         local f = v as float
@@ -174,117 +154,139 @@ struct MaxpathExporter
         if not (f == f) or (abs f) > 1.0e15 then throw ("not a finite number within 1e15 (NaN, infinity or too large) in " + gathering)
         local s = substituteString (formattedPrint f format:".9g") "," "."
         if s == "-0" then s = "0"
+        if (s as float) == undefined then throw ("the number " + s + " (in " + gathering + ") is not written with a decimal point: this Windows locale's decimal symbol is neither '.' nor ','")
         s
     ),
 
     -- a JSON string: quotes, backslashes and every control character escaped; the file is UTF-8
     fn jsonStr s = (
         local hex = "0123456789abcdef"
-        local out = stringStream ""
-        format "\"" to:out
+        local ss = stringStream ""
+        format "\"" to:ss
         for i = 1 to s.count do (
             local c = s[i]
             local code = bit.charAsInt c
-            if c == "\"" then format "\\\"" to:out
-            else if c == "\\" then format "\\\\" to:out
-            else if c == "\n" then format "\\n" to:out
-            else if c == "\r" then format "\\r" to:out
-            else if c == "\t" then format "\\t" to:out
-            else if code < 32 then format "\\u00%%" hex[code / 16 + 1] hex[code - (code / 16) * 16 + 1] to:out
-            else format "%" c to:out
+            if c == "\"" then format "\\\"" to:ss
+            else if c == "\\" then format "\\\\" to:ss
+            else if c == "\n" then format "\\n" to:ss
+            else if c == "\r" then format "\\r" to:ss
+            else if c == "\t" then format "\\t" to:ss
+            else if code < 32 then format "\\u00%%" hex[code / 16 + 1] hex[code - (code / 16) * 16 + 1] to:ss
+            else format "%" c to:ss
         )
-        format "\"" to:out
-        out as string
+        format "\"" to:ss
+        ss as string
     ),
 
     fn jsonBool b = (if b then "true" else "false"),
-    fn jsonP3 p = ("[" + fmtNum p.x + ", " + fmtNum p.y + ", " + fmtNum p.z + "]"),
-    fn jsonM3 m = ("[" + jsonP3 m.row1 + ", " + jsonP3 m.row2 + ", " + jsonP3 m.row3 + ", " + jsonP3 m.row4 + "]"),
+    fn put s = (format "%" s to:out),
+    fn putNum v = (format "%" (fmtNum v) to:out),
+    fn putP3 p = (format "[%, %, %]" (fmtNum p.x) (fmtNum p.y) (fmtNum p.z) to:out),
+    fn putM3 m = (
+        format "[[%, %, %], " (fmtNum m.row1.x) (fmtNum m.row1.y) (fmtNum m.row1.z) to:out
+        format "[%, %, %], " (fmtNum m.row2.x) (fmtNum m.row2.y) (fmtNum m.row2.z) to:out
+        format "[%, %, %], " (fmtNum m.row3.x) (fmtNum m.row3.y) (fmtNum m.row3.z) to:out
+        format "[%, %, %]]" (fmtNum m.row4.x) (fmtNum m.row4.y) (fmtNum m.row4.z) to:out
+    ),
     -- MAXScript quaternions rotate the other way: conjugated to the standard convention
-    fn quatJson q = ("[" + fmtNum (-q.x) + ", " + fmtNum (-q.y) + ", " + fmtNum (-q.z) + ", " + fmtNum q.w + "]"),
+    fn putQuat q = (format "[%, %, %, %]" (fmtNum (-q.x)) (fmtNum (-q.y)) (fmtNum (-q.z)) (fmtNum q.w) to:out),
     fn axisName i = ((#("x", "y", "z"))[i + 1]),
     fn frameOf t = (t.frame as float),  -- <time>.frame: the time in frames (documented property)
     fn pad2 n = (if n < 10 then "0" + (n as string) else n as string),
+    fn sep i = (if i > 1 then format ", " to:out),
 
-    -- a sampled block: {"type": "sampled", "start": S, "step": 1, "<member>": [text of each frame]}
-    fn sampledBlock member texts = (
-        local ss = stringStream ""
-        format "{\"type\": \"sampled\", \"start\": %, \"step\": 1, \"%\": [" (fmtNum startF) member to:ss
-        for i = 1 to texts.count do format "%%" (if i > 1 then ", " else "") texts[i] to:ss
-        format "]}" to:ss
-        ss as string
-    ),
+    fn sampledHead member first = (format "{\"type\": \"sampled\", \"start\": %, \"step\": 1, \"%\": [" (fmtNum first) member to:out),
 
     -- --- names: 3ds Max allows equal names, the format does not ------------------------------
 
     fn compareHandles a b = (a.inode.handle - b.inode.handle),
 
-    -- The first node with a name (the oldest: lowest handle) keeps it; the later ones become
-    -- "Name (2)", "Name (3)"... skipping names some node already has. Every reference to a node
-    -- (objects, shapes, parents, targets) uses these names, and the same scene always gives the
-    -- same.
-    fn buildNames = (
-        renamedNodes = #()
-        renamedNames = #()
+    -- one pass over the scene: every name and the node (or nodes) that have it, in a hashed set
+    fn buildNameIndex = (
+        nameIndex = Dictionary #string
+        dupNames = Dictionary #string
         renamesNoted = #()
-        local names = sort (for o in objects collect o.name)
-        local dups = #()
-        for i = 2 to names.count where names[i] == names[i - 1] do appendIfUnique dups names[i]
-        if dups.count == 0 then return ok
-        local taken = makeUniqueArray names
-        for d in dups do (
-            local sameName = for o in objects where o.name == d collect o
-            qsort sameName compareHandles
-            local k = 2
-            for j = 2 to sameName.count do (
-                while findItem taken (d + " (" + (k as string) + ")") > 0 do k += 1
-                local nm = d + " (" + (k as string) + ")"
-                append taken nm
-                append renamedNodes sameName[j]
-                append renamedNames nm
-            )
+        for o in objects do (
+            local k = o.name
+            local v = getDictValue nameIndex k
+            if v == undefined then putDictValue nameIndex k o
+            else if classOf v == Array then append v o
+            else putDictValue nameIndex k #(v, o)
         )
         ok
     ),
 
-    -- a node's name in the file; a rename is noted once, when a written node has one
+    -- a node's name in the file, computed for the nodes written only. The first node with a name
+    -- (the oldest: lowest handle) keeps it; the later ones become "Name (2)", "Name (3)"...
+    -- skipping names some node already has. The same scene always gives the same names.
     fn nodeName n = (
-        local i = findItem renamedNodes n
-        if i == 0 then return n.name
-        if findItem renamesNoted i == 0 then (
-            append renamesNoted i
-            note ("two or more nodes are called " + n.name + ": one of them is written as " + renamedNames[i])
+        local v = getDictValue nameIndex n.name
+        if classOf v != Array then return n.name
+        local entry = getDictValue dupNames n.name
+        if entry == undefined then (
+            local sameName = for o in v where isValidNode o collect o
+            qsort sameName compareHandles
+            local names = #(n.name)
+            local k = 2
+            for j = 2 to sameName.count do (
+                while hasDictValue nameIndex (n.name + " (" + (k as string) + ")") do k += 1
+                append names (n.name + " (" + (k as string) + ")")
+                k += 1
+            )
+            entry = #(sameName, names)
+            putDictValue dupNames n.name entry
         )
-        renamedNames[i]
+        local i = findItem entry[1] n
+        if i <= 1 then return n.name
+        if findItem renamesNoted n == 0 then (
+            append renamesNoted n
+            note ("two or more nodes are called " + n.name + ": one of them is written as " + entry[2][i])
+        )
+        entry[2][i]
     ),
 
-    -- --- temporary nodes: created, edited and deleted inside one undo-off context ------------
+    -- --- world transforms: one evaluation per frame, shared -----------------------------------
 
-    fn keep n = (append made n; n),
+    -- $node.transform at every frame of the range; the last two nodes' are kept (one object and
+    -- its parent), so memory holds one object's frames
+    fn worldsOf n = (
+        local i = findItem cacheNodes n
+        if i > 0 then return cacheWorlds[i]
+        local ws = for f = startF to endF collect (
+            checkCancel()
+            at time (f as time) n.transform
+        )
+        if cacheNodes.count >= 2 then (deleteItem cacheNodes 1; deleteItem cacheWorlds 1)
+        append cacheNodes n
+        append cacheWorlds ws
+        ws
+    ),
 
-    -- delete a node only if this script made it (identity), and forget it
-    fn drop n = (
-        local i = findItem made n
-        if i == 0 then return false
-        deleteItem made i
-        if isValidNode n then delete n
+    fn isIdentityMatrix m = (
+        local id = matrix3 1
+        local same = true
+        for r = 1 to 4 do if distance m[r] id[r] > 1e-6 then same = false
+        same
+    ),
+
+    -- the 3x3 of m has (almost) no inverse: a shape flattened by a zero scale
+    fn singular m = (
+        local a = length m.row1
+        local b = length m.row2
+        local c = length m.row3
+        (abs (dot m.row1 (cross m.row2 m.row3))) <= 1e-9 * (amax 1e-30 (a * b * c))
+    ),
+
+    -- matrices as one Matrix3 when they stand still, sampled otherwise; true when sampled
+    fn putMatrices mats = (
+        local m0 = mats[1]
+        local animated = false
+        for i = 1 to mats.count while not animated do (for r = 1 to 4 do if distance mats[i][r] m0[r] > 1e-6 then animated = true)
+        if not animated then (putM3 m0; return false)
+        sampledHead "matrices" startF
+        for i = 1 to mats.count do (sep i; putM3 mats[i])
+        put "]}"
         true
-    ),
-
-    fn dropMade = (
-        undo off (for n in (for m in made collect m) do drop n)
-        made = #()
-    ),
-
-    -- A Point under the node's parent carrying a copy of the node's transform controller (its
-    -- position, rotation and scale controllers and inheritance flags): the node's transform
-    -- without its geometry. A copied LookAt controller keeps pointing at the user's target,
-    -- which is never touched. Call inside undo off, and drop it in the same context.
-    fn probeOf obj = (
-        local h = keep (Point name:"maxpath probe" size:1)
-        h.parent = obj.parent
-        h.transform.controller = copy obj.transform.controller
-        h
     ),
 
     -- --- float tracks ------------------------------------------------------------------------
@@ -314,17 +316,16 @@ struct MaxpathExporter
     ),
 
     -- a source of values as the UI shows them: #(kind, owner, ...) and its value at a time;
-    -- never by moving the time slider (which would fire every time callback of the scene)
+    -- never by moving the time slider (which would fire every time callback of the scene).
+    -- List weights read in percent: a full layer reads 100 (the parameter has stdPercentDim).
     fn valueAt src t = (
         case src[1] of (
             #percent: at time t src[2].percent
             #bankAmount: at time t src[2].bankAmount
             #smoothness: at time t src[2].smoothness
             #weight: at time t src[2].weight[src[3]]
-            #listWeight: (at time t src[2].weight[src[3]]) * (100.0 / listFullWeight())
             #fov: at time t src[2].fov
             #roll: at time t src[2].roll_angle
-            #track: at time t src[2].value
             default: throw ("unknown value source " + (src[1] as string))
         )
     ),
@@ -334,197 +335,258 @@ struct MaxpathExporter
         (cls == Bezier_Float or cls == Linear_Float or cls == TCB_Float) and (numEaseCurves ctrl) == 0 and (numMultiplierCurves ctrl) == 0
     ),
 
-    fn sampledCurve src = (
-        local ss = stringStream ""
-        format "{\"type\": \"sampled\", \"start\": %, \"step\": 1, \"values\": [" (fmtNum startF) to:ss
-        for f = startF to endF do format "%%" (if f > startF then ", " else "") (fmtNum (valueAt src (f as time))) to:ss
-        format "]}" to:ss
-        ss as string
+    -- samples of the shown value at every frame of the range, or of [first, last] when given
+    -- (a list weight under Average must cover frame 0: 3ds Max totals the weights at tick 0)
+    fn putSampledCurve src first:undefined last:undefined = (
+        local f0 = if first == undefined then startF else first
+        local f1 = if last == undefined then endF else last
+        sampledHead "values" f0
+        for f = f0 to f1 do (sep (f - f0 + 1); putNum (valueAt src (f as time)))
+        put "]}"
     ),
 
-    fn keyedCurve ctrl src = (
+    fn putKeyedCurve ctrl src = (
         local cls = classOf ctrl
         local typeName = if cls == Bezier_Float then "bezier" else if cls == TCB_Float then "tcb" else "linear"
-        local scale = keyValueScale ctrl src
-        local tscale = scale
+        local shown = keyValueScale ctrl src
+        local tscale = shown
         if cls == Bezier_Float then (
-            local m = keyTangentScale ctrl src scale
+            local m = keyTangentScale ctrl src shown
             if m != undefined then tscale = m
-            else if (abs (scale - 1.0)) > 1e-9 then
-                note (gathering + ": no key could show whether its tangents carry the track's dimension; they are taken to (x" + (fmtNum scale) + ")")
+            else if (abs (shown - 1.0)) > 1e-9 then
+                note (gathering + ": no key could show whether its tangents carry the track's dimension; they are taken to (x" + (fmtNum shown) + ")")
         )
         local factor = tangentPerFrame() * tscale
-        local ss = stringStream ""
-        format "{\"type\": \"%\", \"keys\": [" typeName to:ss
+        format "{\"type\": \"%\", \"keys\": [" typeName to:out
         local n = ctrl.keys.count
         for i = 1 to n do (
             local k = ctrl.keys[i]
-            format "%{\"time\": %, \"value\": %" (if i > 1 then ", " else "") (fmtNum (frameOf k.time)) (fmtNum (k.value * scale)) to:ss
+            sep i
+            format "{\"time\": %, \"value\": %" (fmtNum (frameOf k.time)) (fmtNum (k.value * shown)) to:out
             if cls == Bezier_Float then (
-                format ", \"in_tangent\": %, \"out_tangent\": %" (fmtNum (k.inTangent * factor)) (fmtNum (k.outTangent * factor)) to:ss
-                format ", \"in_tangent_type\": \"%\", \"out_tangent_type\": \"%\"" (tangentTypeName k.inTangentType) (tangentTypeName k.outTangentType) to:ss
+                format ", \"in_tangent\": %, \"out_tangent\": %" (fmtNum (k.inTangent * factor)) (fmtNum (k.outTangent * factor)) to:out
+                format ", \"in_tangent_type\": \"%\", \"out_tangent_type\": \"%\"" (tangentTypeName k.inTangentType) (tangentTypeName k.outTangentType) to:out
                 -- lengths mean something only for custom tangents with a neighbouring key (3ds Max
                 -- says -1 where there is none); every other type keeps 1/3, the reader's default
                 if i > 1 and k.inTangentType == #custom and k.inTangentLength >= 0 then
-                    format ", \"in_tangent_length\": %" (fmtNum k.inTangentLength) to:ss
+                    format ", \"in_tangent_length\": %" (fmtNum k.inTangentLength) to:out
                 if i < n and k.outTangentType == #custom and k.outTangentLength >= 0 then
-                    format ", \"out_tangent_length\": %" (fmtNum k.outTangentLength) to:ss
-                if k.freeHandle then format ", \"free_handle\": true" to:ss
-                if k.constantVelocity then format ", \"constant_velocity\": true" to:ss
+                    format ", \"out_tangent_length\": %" (fmtNum k.outTangentLength) to:out
+                if k.freeHandle then put ", \"free_handle\": true"
+                if k.constantVelocity then put ", \"constant_velocity\": true"
             )
             if cls == TCB_Float then (
-                format ", \"tension\": %, \"continuity\": %, \"bias\": %" (fmtNum k.tension) (fmtNum k.continuity) (fmtNum k.bias) to:ss
-                format ", \"ease_to\": %, \"ease_from\": %" (fmtNum k.easeTo) (fmtNum k.easeFrom) to:ss
+                format ", \"tension\": %, \"continuity\": %, \"bias\": %" (fmtNum k.tension) (fmtNum k.continuity) (fmtNum k.bias) to:out
+                format ", \"ease_to\": %, \"ease_from\": %" (fmtNum k.easeTo) (fmtNum k.easeFrom) to:out
             )
-            format "}" to:ss
+            put "}"
         )
-        format "]" to:ss
+        put "]"
         local before = getBeforeORT ctrl
         local after = getAfterORT ctrl
-        if before != #constant then format ", \"ort_before\": \"%\"" (ortName before) to:ss
-        if after != #constant then format ", \"ort_after\": \"%\"" (ortName after) to:ss
+        if before != #constant then format ", \"ort_before\": \"%\"" (ortName before) to:out
+        if after != #constant then format ", \"ort_after\": \"%\"" (ortName after) to:out
         local r = getTimeRange ctrl
         if r.start != ctrl.keys[1].time or r.end != ctrl.keys[n].time then
-            format ", \"range\": [%, %]" (fmtNum (frameOf r.start)) (fmtNum (frameOf r.end)) to:ss
-        format "}" to:ss
-        ss as string
+            format ", \"range\": [%, %]" (fmtNum (frameOf r.start)) (fmtNum (frameOf r.end)) to:out
+        put "}"
     ),
 
     -- a float track: a constant when it has no controller or no keys, keys when they can be
     -- written, samples of the shown value otherwise (scripts, expressions, lists, noise...)
-    fn floatTrack ctrl src = (
-        if ctrl == undefined then return fmtNum (valueAt src (startF as time))
-        if not (keyable ctrl) then return sampledCurve src
-        if ctrl.keys.count == 0 then return fmtNum (valueAt src (startF as time))
-        keyedCurve ctrl src
+    fn putFloatTrack ctrl src coverZero:false = (
+        if ctrl == undefined or ((keyable ctrl) and ctrl.keys.count == 0) then return putNum (valueAt src (startF as time))
+        if keyable ctrl then return putKeyedCurve ctrl src
+        if coverZero then putSampledCurve src first:(amin startF 0) last:(amax endF 0)
+        else putSampledCurve src
     ),
 
     -- the controller of an indexed weight (pc.weight[i].controller), or undefined
     fn weightController owner i = (try (owner.weight[i].controller) catch (undefined)),
 
-    -- --- vector sources and sampled transforms -------------------------------------------------
+    -- --- vectors and rotations of controllers --------------------------------------------------
 
-    -- a Point3 controller's value relative to the parent: constant, or sampled per frame
-    fn vectorSource ctrl = (
-        local v0 = at time (startF as time) ctrl.value
+    -- a Point3 controller's value relative to the parent: constant, or sampled per frame; true
+    -- when sampled
+    fn putVectorSource ctrl = (
+        local vs = for f = startF to endF collect (at time (f as time) ctrl.value)
         local animated = false
-        for f = startF to endF while not animated do
-            if distance (at time (f as time) ctrl.value) v0 > 1e-7 then animated = true
-        if not animated then return jsonP3 v0
-        sampledBlock "vectors" (for f = startF to endF collect jsonP3 (at time (f as time) ctrl.value))
+        for i = 1 to vs.count while not animated do if distance vs[i] vs[1] > 1e-7 then animated = true
+        if not animated then (putP3 vs[1]; return false)
+        sampledHead "vectors" startF
+        for i = 1 to vs.count do (sep i; putP3 vs[i])
+        put "]}"
+        true
     ),
 
-    -- a matrix per frame from fn mat n t: one Matrix3 when it stands still, sampled otherwise
-    fn matrixTrack n mat = (
-        local m0 = mat n (startF as time)
+    fn quatOf c t = (
+        local q = at time t c.value
+        if classOf q != Quat then q = q as quat
+        q
+    ),
+
+    -- a rotation controller's value, once or per frame
+    fn putQuatSource c = (
+        local qs = for f = startF to endF collect (quatOf c (f as time))
+        local q0 = qs[1]
         local animated = false
-        for f = startF to endF while not animated do (
-            local m = mat n (f as time)
-            for r = 1 to 4 do if distance m[r] m0[r] > 1e-6 then animated = true
+        for i = 1 to qs.count while not animated do (
+            local q = qs[i]
+            if (abs (q.x - q0.x)) + (abs (q.y - q0.y)) + (abs (q.z - q0.z)) + (abs (q.w - q0.w)) > 1e-7 then animated = true
         )
-        if not animated then return jsonM3 m0
-        sampledBlock "matrices" (for f = startF to endF collect jsonM3 (mat n (f as time)))
+        if not animated then return putQuat q0
+        raiseVersion 2
+        sampledHead "quaternions" startF
+        for i = 1 to qs.count do (sep i; putQuat qs[i])
+        put "]}"
     ),
 
-    fn worldAt n t = (at time t n.transform),
-    fn shapeAt n t = (at time t n.objecttransform),
-    -- relative to the parent with every inheritance flag on: the ratio of the two worlds
-    fn ratioAt n t = ((at time t n.transform) * (inverse (at time t n.parent.transform))),
-    -- relative to the parent with some flag off: the transform controller's own value
-    fn controllerAt n t = (at time t n.transform.controller.value),
+    -- the world rotation relative to the parent, per frame: the fallback for rotation
+    -- controllers the format does not have (composed as section 9 says with Follow off, it gives
+    -- 3ds Max's world rotation)
+    fn putSampledWorldRotation obj = (
+        raiseVersion 2
+        local ws = worldsOf obj
+        local ps = if obj.parent != undefined then worldsOf obj.parent else undefined
+        sampledHead "quaternions" startF
+        for i = 1 to ws.count do (
+            local m = ws[i]
+            if ps != undefined then m = m * (inverse ps[i])
+            sep i
+            putQuat m.rotationpart
+        )
+        put "]}"
+    ),
 
-    fn referenceJson n = (
-        gathering = (nodeName n) + " reference"
-        local ss = stringStream ""
-        format "{\"times\": [" to:ss
-        for f = startF to endF do format "%%" (if f > startF then ", " else "") (fmtNum f) to:ss
-        format "], \"transforms\": [" to:ss
-        for f = startF to endF do format "%%" (if f > startF then ", " else "") (jsonM3 (at time (f as time) n.transform)) to:ss
-        format "]}" to:ss
-        ss as string
+    -- the position relative to the parent, per frame: the fallback for position controllers the
+    -- format does not have (with every flag inherited, the translation of the local matrix)
+    fn putSampledLocalPosition obj = (
+        raiseVersion 3
+        local ws = worldsOf obj
+        local ps = if obj.parent != undefined then worldsOf obj.parent else undefined
+        sampledHead "vectors" startF
+        for i = 1 to ws.count do (
+            local m = ws[i]
+            if ps != undefined then m = m * (inverse ps[i])
+            sep i
+            putP3 m.translation
+        )
+        put "]}"
     ),
 
     -- --- shapes ------------------------------------------------------------------------------
 
-    -- knots of every spline of an Editable Spline copy whose node and object offset transforms
-    -- were reset: world coordinates are then the spline's own object space, with no inverse
-    -- (a shape flattened by a zero scale has none)
-    fn knotsJson c = (
+    -- the knots of every spline of shp at t, as text: read in world coordinates and taken to the
+    -- shape's object space by xform (the inverse of its object transform, or the identity for a
+    -- copy whose transforms were reset)
+    fn knotsText shp t xform = (
         local ss = stringStream ""
-        for sp = 1 to numSplines c do (
-            format "%{\"closed\": %, \"knots\": [" (if sp > 1 then ", " else "") (jsonBool (isClosed c sp)) to:ss
-            for k = 1 to numKnots c sp do (
-                local p = in coordsys world (getKnotPoint c sp k)
-                local i = in coordsys world (getInVec c sp k)
-                local o = in coordsys world (getOutVec c sp k)
-                local seg = if (k <= numSegments c sp) and (getSegmentType c sp k) == #line then "line" else "curve"
-                local kt = case (getKnotType c sp k) of (#smooth: "smooth"; #bezier: "bezier"; #bezierCorner: "bezier_corner"; default: "corner")
-                format "%{\"point\": %, \"in\": %, \"out\": %" (if k > 1 then ", " else "") (jsonP3 p) (jsonP3 i) (jsonP3 o) to:ss
-                format ", \"segment\": \"%\", \"type\": \"%\"}" seg kt to:ss
+        at time t (
+            for sp = 1 to numSplines shp do (
+                format "%{\"closed\": %, \"knots\": [" (if sp > 1 then ", " else "") (jsonBool (isClosed shp sp)) to:ss
+                for k = 1 to numKnots shp sp do (
+                    local p = (in coordsys world (getKnotPoint shp sp k)) * xform
+                    local i = (in coordsys world (getInVec shp sp k)) * xform
+                    local o = (in coordsys world (getOutVec shp sp k)) * xform
+                    local seg = if (k <= numSegments shp sp) and (getSegmentType shp sp k) == #line then "line" else "curve"
+                    local kt = case (getKnotType shp sp k) of (#smooth: "smooth"; #bezier: "bezier"; #bezierCorner: "bezier_corner"; default: "corner")
+                    format "%{\"point\": [%, %, %]" (if k > 1 then ", " else "") (fmtNum p.x) (fmtNum p.y) (fmtNum p.z) to:ss
+                    format ", \"in\": [%, %, %], \"out\": [%, %, %]" (fmtNum i.x) (fmtNum i.y) (fmtNum i.z) (fmtNum o.x) (fmtNum o.y) (fmtNum o.z) to:ss
+                    format ", \"segment\": \"%\", \"type\": \"%\"}" seg kt to:ss
+                )
+                format "]}" to:ss
             )
-            format "]}" to:ss
         )
         ss as string
     ),
 
-    -- the shape as the constraint sees it at t (modifiers included): a temporary Editable
-    -- Spline copy, made, read and deleted in one undo-off context; a text, or a reason it cannot
-    -- be read as #(reason)
-    fn evaluatedKnots shp t = (
+    -- THE ONE FUNCTION THAT CREATES AND DELETES A NODE (the test suite holds every other function
+    -- of this file to reading only). The knots of a shape 3ds Max has to collapse (modifiers, a
+    -- parametric shape), at t: one copy, made with undo off, with no parent, a fresh PRS transform
+    -- controller (a copied LookAt or wire is replaced before anything is read; shapes whose own
+    -- transform is a LookAt are refused before this is called), out of any group, its object
+    -- offset reset, its object transform checked to be the identity; collapsed at t, read, and
+    -- deleted by identity, also when anything fails or Esc is pressed. A modified flag that was
+    -- clear before is cleared again. A text, or #(reason) when it cannot be read.
+    fn copiedShapeKnots shp t = (
         local result = undefined
-        undo off (
-            with animate off (
-                local c = keep (copy shp)
-                -- collapsed at t (the at time context), not at the time slider
-                local converted = at time t (convertToSplineShape c)
-                if converted == undefined or not (isKindOf c SplineShape) then
-                    result = #("3ds Max cannot convert it to an Editable Spline")
-                else if (numSplines c) == 0 then
-                    result = #("it has no splines")
-                else (
+        local c = undefined
+        local wasClean = not (getSaveRequired())
+        try (
+            undo off (
+                with animate off (
+                    c = copy shp
+                    c.parent = undefined
+                    c.transform.controller = prs()
+                    if isGroupMember c then setGroupMember c false
                     c.objectOffsetPos = [0, 0, 0]
                     c.objectOffsetRot = quat 0 0 0 1
                     c.objectOffsetScale = [1, 1, 1]
-                    c.transform = matrix3 1
-                    result = knotsJson c
+                    if not (isIdentityMatrix (at time t c.objecttransform)) then
+                        result = #("a copy with a fresh transform controller is not at the identity")
+                    else (
+                        local converted = at time t (convertToSplineShape c)
+                        if converted == undefined or not (isKindOf c SplineShape) then
+                            result = #("3ds Max cannot convert it to an Editable Spline")
+                        else if (numSplines c) == 0 then
+                            result = #("it has no splines")
+                        else result = knotsText c t (matrix3 1)
+                    )
+                    delete c
+                    c = undefined
                 )
-                drop c
             )
+        ) catch (
+            if c != undefined and isValidNode c then undo off (delete c)
+            if wasClean then setSaveRequired false
+            throw()
         )
+        if wasClean then setSaveRequired false
         result
+    ),
+
+    -- an Editable Spline or Line without modifiers whose object transform has an inverse: its
+    -- knots are read from the shape itself
+    fn readsDirectly shp = (
+        local cls = classOf shp
+        (cls == SplineShape or cls == line) and shp.modifiers.count == 0 and not (singular (at time (startF as time) shp.objecttransform))
+    ),
+
+    fn shapeKnotsAt shp t = (
+        if readsDirectly shp then (
+            if (numSplines shp) == 0 then return #("it has no splines")
+            return knotsText shp t (inverse (at time t shp.objecttransform))
+        )
+        copiedShapeKnots shp t
     ),
 
     -- why a shape cannot be a path in the format, or undefined
     fn shapeProblem shp = (
         if superClassOf shp != Shape then return "it is not a shape"
         if isKindOf shp NURBSCurveshape or isKindOf shp Point_Curve or isKindOf shp CV_Curve then return "a NURBS curve (the format holds Bezier splines: convert it to an Editable Spline)"
-        for c in knotCache where c[1] == shp do return undefined
-        local k = evaluatedKnots shp (startF as time)
-        if classOf k == Array then return k[1]
-        append knotCache #(shp, k)
+        if not (readsDirectly shp) and classOf shp.transform.controller == LookAt then return "its knots can only be read from a collapsed copy, and its transform is a LookAt controller, which a copy would carry to its target: collapse its modifiers or link it to a helper"
         undefined
     ),
 
-    fn startKnots shp = (
-        for c in knotCache where c[1] == shp do return c[2]
-        evaluatedKnots shp (startF as time)
-    ),
-
-    fn shapeJson shp = (
+    fn putShape shp = (
         gathering = "shape " + (nodeName shp)
-        local ss = stringStream ""
-        format "{\"name\": %, \"transform\": %" (jsonStr (nodeName shp)) (matrixTrack shp shapeAt) to:ss
-        local knots = startKnots shp
+        local direct = readsDirectly shp
+        local knots = shapeKnotsAt shp (startF as time)
+        if classOf knots == Array then throw ("shape " + (nodeName shp) + ": " + knots[1])
+        if not direct then note ("shape " + (nodeName shp) + ": 3ds Max had to collapse it (modifiers or a parametric shape), so its knots were read from a temporary copy, deleted after each read")
+        format "  {\"name\": %, \"transform\": " (jsonStr (nodeName shp)) to:out
+        putMatrices (for f = startF to endF collect (at time (f as time) shp.objecttransform))
         -- the format holds one set of knots: say so when they move (animated vertices,
         -- parameters or modifiers), checked at up to 24 more distinct frames over the range
         local stride = amax 1 ((endF - startF) / 24)
         local moving = false
         for f = startF + stride to endF by stride while not moving do (
-            if (evaluatedKnots shp (f as time)) as string != knots then moving = true
+            checkCancel()
+            local k = shapeKnotsAt shp (f as time)
+            if classOf k == Array or k != knots then moving = true
         )
         if moving then note ("shape " + (nodeName shp) + ": its knots change over the range; the format holds those of frame " + (startF as string) + ", so the bake will not follow the change")
-        format ", \"splines\": [%]}" knots to:ss
-        ss as string
+        format ", \"splines\": [%]}" knots to:out
     ),
 
     -- --- which controllers a node has -----------------------------------------------------------
@@ -534,6 +596,9 @@ struct MaxpathExporter
 
     fn positionController n = (try (n.position.controller) catch (undefined)),
     fn rotationController n = (try (n.rotation.controller) catch (undefined)),
+
+    -- a list controller in index mode (3ds Max 2024+: only the layer at .index is expressed)
+    fn indexMode lst = ((try (lst.indexMode) catch (false)) == true),
 
     -- the node's own Path Constraint (direct, or a Position_List layer), or undefined; a node
     -- without a position track (a Biped, a custom transform controller) has none
@@ -548,25 +613,9 @@ struct MaxpathExporter
         undefined
     ),
 
-    -- a rotation controller the format holds as data: a value (Euler XYZ, TCB, Bezier,
-    -- scripts...: the PRS pre-rotates by its value), a LookAt_Constraint, or a Rotation_List of
-    -- those; anything world-space (an Orientation constraint) is not one
     fn worldSpaceRotation c = (
         local cls = classOf c
         cls == Orientation_Constraint or cls == Attachment or cls == Surface_position
-    ),
-
-    fn rotationKind n = (
-        if legacyLookAt n then return #sampled
-        local c = rotationController n
-        if c == undefined then return #sampled
-        if classOf c == LookAt_Constraint then return #lookAt
-        if classOf c == Rotation_List then (
-            for i = 1 to c.count do if worldSpaceRotation c[i].controller then return #sampled
-            return #list
-        )
-        if worldSpaceRotation c then return #sampled
-        #value
     ),
 
     -- a position controller that acts as an offset in the parent's frame (Position XYZ, Bezier,
@@ -593,429 +642,570 @@ struct MaxpathExporter
 
     -- --- link inheritance (semantics 12.3) -------------------------------------------------------
 
-    -- #(move, rotate, scale), each #(x, y, z) booleans, true = inherited (Link Info checked)
+    -- #(move, rotate, scale), each #(x, y, z) booleans, true = inherited (Link Info checked):
+    -- getInheritanceFlags' bits 1-9 read true for an inherited axis (the SDK's GetInheritanceFlags
+    -- sets a bit for "not inherited"; MAXScript's accessor inverts it)
     fn inheritedAxes n = (
         local bits = getInheritanceFlags n
-        local s = inheritSense()
-        for g = 0 to 2 collect (for a = 1 to 3 collect (if s then bits[g * 3 + a] else not bits[g * 3 + a]))
+        for g = 0 to 2 collect (for a = 1 to 3 collect bits[g * 3 + a])
     ),
 
     fn inheritsAll n = (
-        local ok3 = true
-        for g in (inheritedAxes n) do for b in g do if not b then ok3 = false
-        ok3
+        local all = true
+        for g in (inheritedAxes n) do for b in g do if not b then all = false
+        all
     ),
 
-    fn inheritJson n = (
+    fn putInherit n = (
         local g = inheritedAxes n
         local parts = for i = 1 to 3 collect ("[" + jsonBool g[i][1] + ", " + jsonBool g[i][2] + ", " + jsonBool g[i][3] + "]")
-        "{\"move\": " + parts[1] + ", \"rotate\": " + parts[2] + ", \"scale\": " + parts[3] + "}"
+        format "{\"move\": %, \"rotate\": %, \"scale\": %}" parts[1] parts[2] parts[3] to:out
     ),
 
-    -- --- measurements on temporary helpers -------------------------------------------------------
+    -- --- what one set of anchors can determine (semantics 16) ------------------------------------
 
-    -- the probe's Path Constraint: its own, or list layer i's (the other layers silenced and this
-    -- one at full weight, so that the probe's position is the layer's result alone)
-    fn probeConstraint h layer = (
-        if layer == 0 then return findPathConstraint h
-        local lst = h.position.controller
-        for j = 1 to lst.count do lst.weight[j] = (if j == layer then listFullWeight() else 0.0)
-        lst[layer].controller
+    fn pathWeightSum pc t = (
+        local s = 0.0
+        for i = 1 to pc.getNumTargets() do s += amax 0.0 (at time t pc.weight[i])
+        s
     ),
 
-    -- where the node is at t0 with every weight of the constraint at 0 (semantics 6.6)
-    fn measureBase obj layer t0 = (
-        local base = undefined
-        undo off (
-            with animate off (
-                local h = probeOf obj
-                local cpc = probeConstraint h layer
-                at time t0 (for i = 1 to cpc.getNumTargets() do cpc.weight[i] = 0.0)
-                base = (at time t0 h.transform).position
-                drop h
-            )
+    -- a list layer's share A(w) (semantics 14.1): the weight as a fraction, over the total at
+    -- tick 0 when Average is on
+    fn listShare lst i t total0 = (
+        local w = (at time t lst.weight[i]) / 100.0
+        if not lst.average then return w
+        if total0 == 0.0 then 0.0 else w / total0
+    ),
+
+    fn listTotal0 lst = (
+        local s = 0.0
+        for j = 1 to lst.count do s += (at time 0f lst.weight[j]) / 100.0
+        s
+    ),
+
+    -- the coefficient c(t) of a translation unknown (16.2): #relative (the Relative offset) or
+    -- #base (the base position) of the object's own constraint (layer 0) or of list layer i
+    fn unknownCoefficient c layer kind t total0 = (
+        local pc = if layer == 0 then c else c[layer].controller
+        local s = pathWeightSum pc t
+        local own = if kind == #relative then (if s > 0.0 then 1.0 else 0.0) else (if s > 0.0 then 0.0 else 1.0)
+        if own == 0.0 or layer == 0 then return own
+        if (at time t c.weight[layer]) == 0.0 then return 0.0
+        local k = listShare c layer t total0
+        for j = layer + 1 to c.count where classOf c[j].controller == Path_Constraint do (
+            if (at time t c.weight[j]) != 0.0 then k *= 1.0 - (listShare c j t total0)
         )
-        base
+        k
     ),
 
-    -- the Relative offset: the position with Relative on minus a probe's with it off
-    fn measureOffset obj layer t0 = (
-        local offset = undefined
-        undo off (
-            with animate off (
-                local h = probeOf obj
-                local cpc = probeConstraint h layer
-                local onPos = (at time t0 h.transform).position
-                cpc.relative = false
-                offset = onPos - (at time t0 h.transform).position
-                drop h
-            )
+    -- the frame where |c| is largest (the first reaching 1), and that |c|: #(frame, |c|)
+    fn bestAnchorFrame c layer kind total0 = (
+        local best = #(startF, 0.0)
+        for f = startF to endF while best[2] < 1.0 do (
+            local k = abs (unknownCoefficient c layer kind (f as time) total0)
+            if k > best[2] then best = #(f, k)
         )
-        offset
+        best
     ),
 
-    -- rows of a matrix's 3x3, normalized: the rotation without the stretch it carries
-    fn rotationRows m = (matrix3 (normalize m.row1) (normalize m.row2) (normalize m.row3) [0, 0, 0]),
-
-    -- configure a fresh LookAt_Constraint (already assigned) with la's targets (their weights
-    -- at t0), axes and upnode: its rotation is R_la itself (no Keep Initial Offset, no Set
-    -- Orientation offset)
-    fn configureLookAt f la t0 = (
-        for i = 1 to la.getNumTargets() do f.appendTarget (la.getNode i) (at time t0 la.weight[i])
-        f.target_axis = la.target_axis
-        f.target_axisFlip = la.target_axisFlip
-        f.upnode_world = la.upnode_world
-        if not la.upnode_world and la.pickUpNode != undefined then f.pickUpNode = la.pickUpNode
-        f.upnode_ctrl = la.upnode_ctrl
-        f.upnode_axis = la.upnode_axis
-        f.StoUP_axis = la.StoUP_axis
-        f.StoUP_axisFlip = la.StoUP_axisFlip
-        f.relative = false
-        ok
+    fn unknownName u = (
+        (if u[1] == 0 then "" else "layer " + (u[1] as string) + " ") + (if u[2] == #relative then "Relative offset" else "base position")
     ),
 
-    -- the constant offset of a look-at at t0 (semantics 15.5): with Keep Initial Offset
-    -- O = Rot * R_la^-1, else U = R_la^-1 * Rot (rows), Rot measured on a probe carrying the
-    -- user's constraint, R_la on a probe carrying a fresh one; layer i of a Rotation_List is
-    -- measured with the other layers silenced
-    fn measureLookAtOffset obj la layer t0 = (
-        local offset = undefined
-        undo off (
-            with animate off (
-                local h1 = probeOf obj
-                local h2 = probeOf obj
-                local f = LookAt_Constraint()
-                if layer == 0 then h2.rotation.controller = f
-                else (
-                    for h in #(h1, h2) do (
-                        local lst = h.rotation.controller
-                        for j = 1 to lst.count do lst.weight[j] = (if j == layer then listFullWeight() else 0.0)
-                    )
-                    h2.rotation.controller[layer].controller = f
+    -- how the position is written: #(#path | #list | #offset | #sampledLocal, unknown) with the
+    -- translation unknown #(layer, kind, frame, |c|) or undefined; or #(#sample, why)
+    fn planPosition obj = (
+        local c = positionController obj
+        if not (positionRepresentable c) then return #(#sampledLocal, undefined)
+        local kind = #offset
+        local unknowns = #()
+        if classOf c == Path_Constraint then (
+            kind = #path
+            for k in #(#relative, #base) where k == #base or c.relative do (
+                local b = bestAnchorFrame c 0 k 0.0
+                if b[2] > 0.0 then append unknowns #(0, k, b[1], b[2])
+            )
+        ) else if classOf c == Position_List then (
+            if indexMode c then return #(#sample, "its Position_List is in index mode (3ds Max 2024+), which the format does not have")
+            if not (inheritsAll obj) then return #(#sample, "it has a Position_List and a Link Info box unchecked, which maxpath does not evaluate")
+            kind = #list
+            local total0 = listTotal0 c
+            for i = 1 to c.count where classOf c[i].controller == Path_Constraint do (
+                for k in #(#relative, #base) where k == #base or c[i].controller.relative do (
+                    local b = bestAnchorFrame c i k total0
+                    if b[2] > 0.0 then append unknowns #(i, k, b[1], b[2])
                 )
-                configureLookAt f la t0
-                local rot = rotationRows (at time t0 h1.transform)
-                local rla = rotationRows (at time t0 h2.transform)
-                offset = if la.relative then rot * (inverse rla) else (inverse rla) * rot
-                drop h2
-                drop h1
             )
         )
-        offset.rotationpart
+        if unknowns.count > 1 then
+            return #(#sample, "its " + (unknownName unknowns[1]) + " and its " + (unknownName unknowns[2]) + " are both constants 3ds Max does not expose, and one set of anchors determines only one")
+        if unknowns.count == 1 and unknowns[1][4] < 1e-3 then
+            return #(#sample, "no frame of the range shows its " + (unknownName unknowns[1]) + " clearly enough to read it off its transform")
+        #(kind, if unknowns.count == 1 then unknowns[1] else undefined)
+    ),
+
+    -- how the rotation is written: #(#value | #lookAt | #list | #sampled, detail): a list's
+    -- look-at layer index (0: none), or why it is sampled
+    fn planRotation obj = (
+        if legacyLookAt obj then return #(#sampled, "a LookAt (Target) controller")
+        local c = rotationController obj
+        if c == undefined then return #(#sampled, "no rotation track")
+        if classOf c == LookAt_Constraint then return #(#lookAt, 0)
+        if classOf c == Rotation_List then (
+            if indexMode c then return #(#sampled, "a Rotation_List in index mode (3ds Max 2024+)")
+            local looks = #()
+            for i = 1 to c.count do (
+                local sub = c[i].controller
+                if classOf sub == Rotation_List then return #(#sampled, "a Rotation_List inside a Rotation_List")
+                if worldSpaceRotation sub then return #(#sampled, "a Rotation_List with a " + ((classOf sub) as string) + " layer")
+                if classOf sub == LookAt_Constraint then append looks i
+            )
+            if looks.count == 0 then return #(#list, 0)
+            if looks.count > 1 then return #(#sampled, "a Rotation_List with two LookAt_Constraint layers, whose offsets one set of anchors cannot both determine")
+            local i = looks[1]
+            if c.average then return #(#sampled, "a Rotation_List in Pose to Pose mode with a LookAt_Constraint layer, whose offset its transforms do not determine")
+            local w0 = at time (startF as time) c.weight[i]
+            local steady = w0 >= 100.0
+            for f = startF to endF while steady do if (abs ((at time (f as time) c.weight[i]) - w0)) > 1e-6 then steady = false
+            if not steady then return #(#sampled, "a Rotation_List whose LookAt_Constraint layer does not keep a constant weight of 100 % or more, so that its offset cannot be read off its transforms")
+            return #(#list, i)
+        )
+        if worldSpaceRotation c then return #(#sampled, (classOf c) as string)
+        #(#value, 0)
+    ),
+
+    -- a scale axis orientation that is not the identity (a non-uniform scale along tilted axes):
+    -- the local 3x3 then has rows that are not orthogonal, which diag(s) * R never has
+    fn scaleAxisTilted obj rot = (
+        local sc = try (obj.scale.controller) catch (undefined)
+        if sc == undefined or not (inheritsAll obj) then return false
+        local uneven = false
+        for f = startF to endF while not uneven do (
+            local s = at time (f as time) sc.value
+            if (abs (s.x - s.y)) + (abs (s.y - s.z)) > 1e-6 * (amax (abs s.x) (abs s.y) (abs s.z)) then uneven = true
+        )
+        if not uneven then return false
+        -- a look-at keeps the entering stretch (15.4): only checked without a parent there
+        if (rot[1] == #lookAt or (rot[1] == #list and rot[2] > 0)) and obj.parent != undefined then return false
+        local ws = worldsOf obj
+        local ps = if obj.parent != undefined then worldsOf obj.parent else undefined
+        local tilted = false
+        for i = 1 to ws.count while not tilted do (
+            local m = ws[i]
+            if ps != undefined then m = m * (inverse ps[i])
+            local r = #(m.row1, m.row2, m.row3)
+            for p in #(#(1, 2), #(1, 3), #(2, 3)) do (
+                local a = r[p[1]]
+                local b = r[p[2]]
+                if (abs (dot a b)) > 1e-5 * (length a) * (length b) then tilted = true
+            )
+        )
+        tilted
+    ),
+
+    -- the plan of an object: #(position plan, rotation plan, anchor frames) or #(#sample, why)
+    fn planObject obj = (
+        local pos = planPosition obj
+        if pos[1] == #sample then return pos
+        local rot = if pos[1] == #sampledLocal then #(#sampled, "its position is sampled") else planRotation obj
+        if scaleAxisTilted obj rot then return #(#sample, "its scale axis orientation is not the identity (a non-uniform scale along tilted axes), which the format's scale does not hold")
+        local frames = #()
+        if pos[2] != undefined then append frames pos[2][3]
+        if rot[1] == #lookAt or (rot[1] == #list and rot[2] > 0) then appendIfUnique frames startF
+        sort frames
+        #(pos, rot, frames)
     ),
 
     -- --- look-ats -------------------------------------------------------------------------------
 
+    fn addPlain n kind = (
+        if findItem objectNodes n > 0 or findItem plainNodes n > 0 then return ok
+        append plainNodes n
+        append plainKinds kind
+    ),
+
     fn requireNode n = (
-        if findItem objectNodes n == 0 and findItem plainNodes n == 0 then (
-            append plainNodes n
-            append plainKinds #world
-        )
+        addPlain n #world
         nodeName n
     ),
 
-    fn lookAtJson obj la layer = (
-        raiseVersion 3
+    -- a LookAt_Constraint: its parameters, and its constant offset as "anchor" (16.3): Keep
+    -- Initial Offset's relative_offset, or the Set Orientation orientation_offset
+    fn putLookAt obj la = (
+        raiseVersion 4
         local label = (nodeName obj) + " look-at"
-        local t0 = startF as time
-        local ss = stringStream ""
-        format "{\"targets\": [" to:ss
+        put "{\"targets\": ["
         local written = 0
         for i = 1 to la.getNumTargets() do (
             local tgt = la.getNode i
             if tgt == undefined or not (isValidNode tgt) then (note (label + ": target " + (i as string) + " has been deleted: left out"); continue)
             gathering = label + " weight " + (i as string)
             written += 1
-            format "%{\"node\": %, \"weight\": %}" (if written > 1 then ", " else "") (jsonStr (requireNode tgt)) (floatTrack (weightController la i) #(#weight, la, i)) to:ss
+            sep written
+            format "{\"node\": %, \"weight\": " (jsonStr (requireNode tgt)) to:out
+            putFloatTrack (weightController la i) #(#weight, la, i)
+            put "}"
         )
         if written == 0 then throw (label + ": the LookAt_Constraint has no target")
-        format "], \"target_axis\": \"%\", \"target_axis_flip\": %" (axisName la.target_axis) (jsonBool la.target_axisFlip) to:ss
+        format "], \"target_axis\": \"%\", \"target_axis_flip\": %" (axisName la.target_axis) (jsonBool la.target_axisFlip) to:out
         if not la.upnode_world and la.pickUpNode != undefined and isValidNode la.pickUpNode then
-            format ", \"upnode\": %" (jsonStr (requireNode la.pickUpNode)) to:ss
-        format ", \"up_control\": \"%\", \"upnode_axis\": \"%\"" (if la.upnode_ctrl == 0 then "look_at" else "axis_alignment") (axisName la.upnode_axis) to:ss
-        format ", \"source_up_axis\": \"%\", \"source_up_axis_flip\": %" (axisName la.StoUP_axis) (jsonBool la.StoUP_axisFlip) to:ss
-        format ", \"relative\": %" (jsonBool la.relative) to:ss
-        gathering = label + " offset"
-        local q = measureLookAtOffset obj la layer t0
-        format ", \"%\": %}" (if la.relative then "relative_offset" else "orientation_offset") (quatJson q) to:ss
-        ss as string
+            format ", \"upnode\": %" (jsonStr (requireNode la.pickUpNode)) to:out
+        format ", \"up_control\": \"%\", \"upnode_axis\": \"%\"" (if la.upnode_ctrl == 0 then "look_at" else "axis_alignment") (axisName la.upnode_axis) to:out
+        format ", \"source_up_axis\": \"%\", \"source_up_axis_flip\": %" (axisName la.StoUP_axis) (jsonBool la.StoUP_axisFlip) to:out
+        format ", \"relative\": %" (jsonBool la.relative) to:out
+        format ", \"%\": \"anchor\"}" (if la.relative then "relative_offset" else "orientation_offset") to:out
     ),
 
     -- the legacy LookAt transform controller of a Target camera or light (semantics 15.7)
-    fn lookAtControllerJson n = (
+    fn putLookAtController n = (
         raiseVersion 3
         local c = n.transform.controller
         local tgt = n.target
         if tgt == undefined or not (isValidNode tgt) then throw ((nodeName n) + ": its LookAt controller has no target")
-        local ss = stringStream ""
-        format "{\"target\": %, \"axis\": \"%\", \"flip\": %" (jsonStr (requireNode tgt)) (axisName c.axis) (jsonBool c.flip) to:ss
-        format ", \"use_target_as_up\": %" (jsonBool c.UseTargetAsUpNode) to:ss
+        format "{\"target\": %, \"axis\": \"%\", \"flip\": %" (jsonStr (requireNode tgt)) (axisName c.axis) (jsonBool c.flip) to:out
+        format ", \"use_target_as_up\": %" (jsonBool c.UseTargetAsUpNode) to:out
         gathering = (nodeName n) + " roll"
-        format ", \"roll\": %" (floatTrack (try (c.roll_angle.controller) catch (undefined)) #(#roll, c)) to:ss
+        put ", \"roll\": "
+        putFloatTrack (try (c.roll_angle.controller) catch (undefined)) #(#roll, c)
         gathering = (nodeName n) + " position"
-        format ", \"position\": %" (vectorSource n.position.controller) to:ss
+        put ", \"position\": "
+        putVectorSource n.position.controller
         gathering = (nodeName n) + " scale"
-        format ", \"scale\": %}" (vectorSource n.scale.controller) to:ss
-        ss as string
+        put ", \"scale\": "
+        putVectorSource n.scale.controller
+        put "}"
     ),
 
-    -- --- rotations -------------------------------------------------------------------------------
+    -- --- cameras -------------------------------------------------------------------------------
 
-    fn quatOf c t = (
-        local q = at time t c.value
-        if classOf q != Quat then q = q as quat
-        q
+    fn isCamera n = (superClassOf n == camera),
+
+    -- #standard (Free and Target cameras), #physical, or #unknown (V-Ray, Corona...)
+    fn cameraKind cam = (
+        local cls = classOf cam
+        if cls == Freecamera or cls == Targetcamera then return #standard
+        if (cls as string) == "Physical" then return #physical
+        #unknown
     ),
 
-    -- a rotation controller's value, once or per frame
-    fn quatSource c = (
-        local q0 = quatOf c (startF as time)
+    -- the values of a per-frame reading, written as one number when constant, sampled otherwise
+    fn putFloats vals = (
         local animated = false
-        for f = startF to endF while not animated do (
-            local q = quatOf c (f as time)
-            if (abs (q.x - q0.x)) + (abs (q.y - q0.y)) + (abs (q.z - q0.z)) + (abs (q.w - q0.w)) > 1e-7 then animated = true
+        for i = 1 to vals.count while not animated do if (abs (vals[i] - vals[1])) > 1e-7 * (amax 1.0 (abs vals[1])) then animated = true
+        if not animated then return putNum vals[1]
+        sampledHead "values" startF
+        for i = 1 to vals.count do (sep i; putNum vals[i])
+        put "]}"
+    ),
+
+    -- a Physical camera's horizontal field of view at t from its lens: film width and focal
+    -- length read at t, the focal length lengthened by the Zoom factor
+    fn physicalFov cam t = (
+        local fw = at time t cam.film_width_mm
+        local fl = at time t cam.focal_length_mm
+        local z = try (at time t cam.zoom_factor) catch (1.0)
+        2.0 * (atan (fw / (2.0 * fl * z)))
+    ),
+
+    -- manual clipping: #(near, far) at t, or undefined
+    fn clipAt cam kind t = (
+        if kind == #physical then (
+            if (at time t cam.clip_on) then return #(at time t cam.clip_near, at time t cam.clip_far)
+            return undefined
         )
-        if not animated then return quatJson q0
+        if (try (cam.clipManually) catch (false)) then return #(at time t cam.nearclip, at time t cam.farclip)
+        undefined
+    ),
+
+    fn putCamera cam = (
+        gathering = (nodeName cam) + " camera"
         raiseVersion 2
-        sampledBlock "quaternions" (for f = startF to endF collect quatJson (quatOf c (f as time)))
-    ),
-
-    -- the world rotation relative to the parent, per frame: the fallback for rotation
-    -- controllers the format does not have (composed as section 9 says with Follow off, it gives
-    -- 3ds Max's world rotation)
-    fn sampledWorldRotation obj = (
-        raiseVersion 2
-        sampledBlock "quaternions" (for f = startF to endF collect (
-            local m = at time (f as time) obj.transform
-            if obj.parent != undefined then m = m * (inverse (at time (f as time) obj.parent.transform))
-            quatJson m.rotationpart
-        ))
-    ),
-
-    -- the position relative to the parent, per frame: the fallback for position controllers the
-    -- format does not have (with every flag inherited, the translation of the local matrix)
-    fn sampledLocalPosition obj = (
-        raiseVersion 3
-        sampledBlock "vectors" (for f = startF to endF collect (
-            local m = at time (f as time) obj.transform
-            if obj.parent != undefined then m = m * (inverse (at time (f as time) obj.parent.transform))
-            jsonP3 m.translation
-        ))
-    ),
-
-    -- the object's rotation member (name and value), and whether the constraint's Follow is kept
-    fn rotationJson obj = (
-        local kind = rotationKind obj
-        local c = rotationController obj
-        gathering = (nodeName obj) + " rotation"
+        local kind = cameraKind cam
+        local label = nodeName cam
+        put "{\"fov\": "
         case kind of (
-            #value: #("local_rotation", quatSource c, true)
-            #lookAt: #("look_at", lookAtJson obj c 0, true)
-            #list: (
-                raiseVersion 3
-                local ss = stringStream ""
-                format "{\"average\": %, \"layers\": [" (jsonBool c.average) to:ss
-                for i = 1 to c.count do (
-                    local sub = c[i].controller
-                    gathering = (nodeName obj) + " rotation layer " + (i as string)
-                    format "%{\"name\": %, \"weight\": %" (if i > 1 then ", " else "") (jsonStr (c.getName i)) (floatTrack (weightController c i) #(#listWeight, c, i)) to:ss
-                    if classOf sub == LookAt_Constraint then format ", \"look_at\": %}" (lookAtJson obj sub i) to:ss
-                    else format ", \"rotation\": %}" (quatSource sub) to:ss
-                )
-                format "]}" to:ss
-                #("rotation_list", ss as string, true)
+            #physical: (
+                if cam.specify_fov then putFloatTrack (try (cam.fov.controller) catch (undefined)) #(#fov, cam)
+                else putFloats (for f = startF to endF collect (physicalFov cam (f as time)))
+                local breathing = try (cam.lens_breathing_amount) catch (0.0)
+                if not cam.specify_fov and (abs breathing) > 1e-6 then
+                    note (label + ": lens breathing is " + (fmtNum breathing) + " (not 0): 3ds Max changes the focal length with the focus distance, which the written field of view leaves out")
             )
+            #standard: putFloatTrack (try (cam.fov.controller) catch (undefined)) #(#fov, cam)
             default: (
-                local what = if legacyLookAt obj then "a LookAt (Target) controller" else ((classOf c) as string)
-                note ((nodeName obj) + ": its rotation controller (" + what + ") is not in the format: its world rotation is sampled per frame, with the path's Follow off")
-                #("local_rotation", sampledWorldRotation obj, false)
+                local vals = try (for f = startF to endF collect (at time (f as time) cam.fov)) catch (undefined)
+                if vals == undefined or classOf vals[1] != Float then throw (label + ": a camera of class " + ((classOf cam) as string) + ", whose field of view 3ds Max does not report as .fov")
+                note (label + ": a camera of class " + ((classOf cam) as string) + ", which the exporter does not know: its field of view is what 3ds Max reports as .fov, sampled per frame; its lens settings are not read")
+                putFloats vals
             )
         )
-    ),
-
-    -- --- positions ------------------------------------------------------------------------------
-
-    fn anyFrameWithoutWeight pc = (
-        local found = false
-        for f = startF to endF while not found do (
-            local total = 0.0
-            for i = 1 to pc.getNumTargets() do total += amax 0.0 (at time (f as time) pc.weight[i])
-            if total <= 0.0 then found = true
-        )
-        found
-    ),
-
-    -- one Path Constraint (the object's own at layer 0, or list layer i's)
-    fn pathConstraintJson obj pc layer follow = (
-        local label = (nodeName obj) + (if layer > 0 then " layer " + (layer as string) else "")
+        if (try (cam.orthoProjection) catch (false)) == true then
+            note (label + ": an orthographic camera; the format holds perspective cameras, so it is written as one with the same field of view")
         local t0 = startF as time
-        local ss = stringStream ""
-        format "{\"paths\": [" to:ss
+        local film = if kind == #physical then at time t0 cam.film_width_mm else getRendApertureWidth()
+        local aspect = ((renderWidth as float) * renderPixelAspect) / renderHeight
+        format ", \"fov_type\": \"horizontal\", \"aspect\": %, \"film_width_mm\": %" (fmtNum aspect) (fmtNum film) to:out
+        local clip = clipAt cam kind t0
+        if clip != undefined then (
+            format ", \"near\": %, \"far\": %" (fmtNum clip[1]) (fmtNum clip[2]) to:out
+            local moves = false
+            for f = startF to endF while not moves do (
+                local c = clipAt cam kind (f as time)
+                if c == undefined or (abs (c[1] - clip[1])) > 1e-6 or (abs (c[2] - clip[2])) > 1e-6 then moves = true
+            )
+            if moves then note (label + ": its clipping planes are animated; the format holds those of frame " + (startF as string))
+        )
+        put "}"
+    ),
+
+    -- --- reference blocks ------------------------------------------------------------------------
+
+    -- $node.transform at every frame; for a camera also what 3ds Max itself reports, read by a
+    -- path of its own (not the camera block's): .fov at each frame (a Physical camera's too),
+    -- the render image aspect, the manual clipping planes
+    fn putReference n = (
+        gathering = (nodeName n) + " reference"
+        local ws = worldsOf n
+        put ", \"reference\": {\"times\": ["
+        for f = startF to endF do (sep (f - startF + 1); putNum f)
+        put "], \"transforms\": ["
+        for i = 1 to ws.count do (sep i; putM3 ws[i])
+        put "]"
+        if isCamera n then (
+            raiseVersion 4
+            local kind = cameraKind n
+            local fovs = try (for f = startF to endF collect (at time (f as time) n.fov)) catch (undefined)
+            if fovs != undefined then (
+                put ", \"fov\": ["
+                for i = 1 to fovs.count do (sep i; putNum fovs[i])
+                put "]"
+            )
+            local aspect = getRendImageAspect()
+            put ", \"aspect\": ["
+            for f = startF to endF do (sep (f - startF + 1); putNum aspect)
+            put "]"
+            -- manual clipping at every frame, or none written
+            local clips = for f = startF to endF collect (clipAt n kind (f as time))
+            if findItem clips undefined == 0 then (
+                put ", \"near\": ["
+                for i = 1 to clips.count do (sep i; putNum clips[i][1])
+                put "], \"far\": ["
+                for i = 1 to clips.count do (sep i; putNum clips[i][2])
+                put "]"
+            )
+        )
+        put "}"
+    ),
+
+    -- --- positions and rotations of an object ----------------------------------------------------
+
+    -- one Path Constraint (the object's own at layer 0, or list layer i's); unknown: the plan's
+    -- translation unknown #(layer, kind, frame, |c|) or undefined
+    fn putPathConstraint obj pc layer follow unknown = (
+        local label = (nodeName obj) + (if layer > 0 then " layer " + (layer as string) else "")
+        put "{\"paths\": ["
         local written = 0
         for i = 1 to pc.getNumTargets() do (
             local shp = pc.getNode i
             if shp == undefined or not (isValidNode shp) then (note (label + ": path " + (i as string) + " has been deleted: left out"); continue)
             gathering = label + " weight " + (i as string)
             written += 1
-            format "%{\"shape\": %, \"weight\": %}" (if written > 1 then ", " else "") (jsonStr (nodeName shp)) (floatTrack (weightController pc i) #(#weight, pc, i)) to:ss
+            sep written
+            format "{\"shape\": %, \"weight\": " (jsonStr (nodeName shp)) to:out
+            putFloatTrack (weightController pc i) #(#weight, pc, i)
+            put "}"
         )
         gathering = label + " percent"
-        format "], \"percent\": %" (floatTrack pc.percent.controller #(#percent, pc)) to:ss
-        format ", \"follow\": %, \"bank\": %" (jsonBool (pc.follow and follow)) (jsonBool pc.bank) to:ss
+        put "], \"percent\": "
+        putFloatTrack pc.percent.controller #(#percent, pc)
+        format ", \"follow\": %, \"bank\": %" (jsonBool (pc.follow and follow)) (jsonBool pc.bank) to:out
         gathering = label + " bank amount"
-        format ", \"bank_amount\": %" (floatTrack pc.bankAmount.controller #(#bankAmount, pc)) to:ss
+        put ", \"bank_amount\": "
+        putFloatTrack pc.bankAmount.controller #(#bankAmount, pc)
         gathering = label + " smoothness"
-        format ", \"smoothness\": %" (floatTrack pc.smoothness.controller #(#smoothness, pc)) to:ss
-        format ", \"allow_upside_down\": %, \"constant_velocity\": %" (jsonBool pc.allowUpsideDown) (jsonBool pc.constantVel) to:ss
-        format ", \"loop\": %, \"relative\": %" (jsonBool pc.loop) (jsonBool pc.relative) to:ss
+        put ", \"smoothness\": "
+        putFloatTrack pc.smoothness.controller #(#smoothness, pc)
+        format ", \"allow_upside_down\": %, \"constant_velocity\": %" (jsonBool pc.allowUpsideDown) (jsonBool pc.constantVel) to:out
+        format ", \"loop\": %, \"relative\": %" (jsonBool pc.loop) (jsonBool pc.relative) to:out
+        -- the Relative offset is a constant 3ds Max does not expose: solved from the anchors, or,
+        -- where no frame of the range applies it, the origin (it changes nothing then)
         if pc.relative then (
-            gathering = label + " relative offset"
-            format ", \"relative_offset\": %" (jsonP3 (measureOffset obj layer t0)) to:ss
+            local solved = unknown != undefined and unknown[1] == layer and unknown[2] == #relative
+            if solved then (raiseVersion 4; put ", \"relative_offset\": \"anchor\"")
+            else put ", \"relative_offset\": [0, 0, 0]"
         )
-        format ", \"axis\": \"%\", \"flip\": %}" (axisName pc.axis) (jsonBool pc.axisFlip) to:ss
-        ss as string
+        format ", \"axis\": \"%\", \"flip\": %}" (axisName pc.axis) (jsonBool pc.axisFlip) to:out
     ),
 
-    -- the base position of a constraint (0: the object's own, else list layer i's), as a JSON
-    -- member, or "": it matters only where every weight is 0, so it is measured only then
-    fn baseJson obj pc layer = (
-        if not (anyFrameWithoutWeight pc) then return ""
-        gathering = (nodeName obj) + (if layer > 0 then " layer " + (layer as string) else "") + " base position"
-        ", \"base_position\": " + (jsonP3 (measureBase obj layer (startF as time)))
+    -- the base position (what the object shows where every weight is 0): only where it matters
+    fn putBase layer unknown = (
+        if unknown != undefined and unknown[1] == layer and unknown[2] == #base then (
+            raiseVersion 4
+            put ", \"base_position\": \"anchor\""
+        )
     ),
 
-    -- the object's position member: #(name, text)
-    fn positionJson obj follow = (
+    fn putPosition obj plan follow = (
         local c = positionController obj
-        if classOf c == Path_Constraint then return #("path_constraint", pathConstraintJson obj c 0 follow)
-        if classOf c == Position_List then (
-            raiseVersion 3
-            local ss = stringStream ""
-            format "{\"average\": %, \"layers\": [" (jsonBool c.average) to:ss
-            for i = 1 to c.count do (
-                local sub = c[i].controller
-                gathering = (nodeName obj) + " position layer " + (i as string)
-                format "%{\"name\": %, \"weight\": %" (if i > 1 then ", " else "") (jsonStr (c.getName i)) (floatTrack (weightController c i) #(#listWeight, c, i)) to:ss
-                if classOf sub == Path_Constraint then format ", \"path_constraint\": %%}" (pathConstraintJson obj sub i follow) (baseJson obj sub i) to:ss
-                else format ", \"position\": %}" (vectorSource sub) to:ss
+        local unknown = plan[2]
+        case plan[1] of (
+            #path: (
+                put ", \"path_constraint\": "
+                putPathConstraint obj c 0 follow unknown
+                putBase 0 unknown
             )
-            format "]}" to:ss
-            return #("position_list", ss as string)
-        )
-        raiseVersion 3
-        gathering = (nodeName obj) + " position"
-        #("position", vectorSource c)
-    ),
-
-    -- --- cameras -------------------------------------------------------------------------------
-
-    fn cameraJson cam = (
-        gathering = (nodeName cam) + " camera"
-        raiseVersion 2
-        local ss = stringStream ""
-        local physical = (classOf cam) as string == "Physical"
-        if physical and not cam.specify_fov then (
-            -- a Physical camera's field of view comes from its focal length and film width
-            local film0 = cam.film_width_mm
-            local animated = false
-            local fovs = for f = startF to endF collect (
-                local t = f as time
-                local fl = at time t cam.focal_length_mm
-                local fw = at time t cam.film_width_mm
-                if (abs (fw - film0)) > 1e-6 then animated = true
-                2.0 * (atan (fw / (2.0 * fl)))
-            )
-            for v in fovs where (abs (v - fovs[1])) > 1e-7 do animated = true
-            if animated then (
-                local ss2 = stringStream ""
-                format "{\"type\": \"sampled\", \"start\": %, \"step\": 1, \"values\": [" (fmtNum startF) to:ss2
-                for i = 1 to fovs.count do format "%%" (if i > 1 then ", " else "") (fmtNum fovs[i]) to:ss2
-                format "]}" to:ss2
-                format "{\"fov\": %" (ss2 as string) to:ss
-            ) else format "{\"fov\": %" (fmtNum fovs[1]) to:ss
-        ) else
-            -- .fov is the horizontal field of view whatever fovType shows
-            format "{\"fov\": %" (floatTrack (try (cam.fov.controller) catch (undefined)) #(#fov, cam)) to:ss
-        local film = if physical then cam.film_width_mm else getRendApertureWidth()
-        local aspect = ((renderWidth as float) * renderPixelAspect) / renderHeight
-        format ", \"fov_type\": \"horizontal\", \"aspect\": %, \"film_width_mm\": %" (fmtNum aspect) (fmtNum film) to:ss
-        local t0 = startF as time
-        if physical then (
-            if (at time t0 cam.clip_on) then
-                format ", \"near\": %, \"far\": %" (fmtNum (at time t0 cam.clip_near)) (fmtNum (at time t0 cam.clip_far)) to:ss
-        ) else if (try (cam.clipManually) catch (false)) then
-            format ", \"near\": %, \"far\": %" (fmtNum (at time t0 cam.nearclip)) (fmtNum (at time t0 cam.farclip)) to:ss
-        format "}" to:ss
-        ss as string
-    ),
-
-    -- --- nodes ---------------------------------------------------------------------------------
-
-    fn isCamera n = (superClassOf n == camera),
-
-    fn plainNodeJson n kind = (
-        gathering = "node " + (nodeName n)
-        local ss = stringStream ""
-        format "{\"name\": %" (jsonStr (nodeName n)) to:ss
-        -- a node whose world is given names its parent only when the parent is written too
-        local p = n.parent
-        if p != undefined and (kind != #world or findItem objectNodes p > 0 or findItem plainNodes p > 0) then
-            format ", \"parent\": %" (jsonStr (nodeName p)) to:ss
-        case kind of (
-            #local: (
+            #list: (
                 raiseVersion 3
-                if inheritsAll n then format ", \"local_transform\": %" (matrixTrack n ratioAt) to:ss
-                else format ", \"local_transform\": %, \"inherit\": %" (matrixTrack n controllerAt) (inheritJson n) to:ss
+                format ", \"position_list\": {\"average\": %, \"layers\": [" (jsonBool c.average) to:out
+                for i = 1 to c.count do (
+                    local sub = c[i].controller
+                    gathering = (nodeName obj) + " position layer " + (i as string)
+                    sep i
+                    format "{\"name\": %, \"weight\": " (jsonStr (c.getName i)) to:out
+                    putFloatTrack (weightController c i) #(#weight, c, i) coverZero:c.average
+                    if classOf sub == Path_Constraint then (
+                        put ", \"path_constraint\": "
+                        putPathConstraint obj sub i follow unknown
+                        putBase i unknown
+                        put "}"
+                    ) else (
+                        put ", \"position\": "
+                        putVectorSource sub
+                        put "}"
+                    )
+                )
+                put "]}"
             )
-            #lookat: format ", \"look_at_controller\": %" (lookAtControllerJson n) to:ss
+            #offset: (
+                raiseVersion 3
+                gathering = (nodeName obj) + " position"
+                put ", \"position\": "
+                putVectorSource c
+            )
             default: (
-                raiseVersion 2
-                format ", \"transform\": %" (matrixTrack n worldAt) to:ss
+                -- a world-space position layer (Position, Attachment, Surface constraint) or a
+                -- nested list
+                note ((nodeName obj) + ": its position controller (" + ((classOf c) as string) + ") holds a layer the format does not have: its position and rotation relative to the parent are sampled per frame")
+                gathering = (nodeName obj) + " position"
+                put ", \"position\": "
+                putSampledLocalPosition obj
             )
         )
-        if isCamera n then format ", \"camera\": %" (cameraJson n) to:ss
-        if kind != #world then format ", \"reference\": %" (referenceJson n) to:ss
-        format "}" to:ss
-        ss as string
+    ),
+
+    -- the rotation member; false when the path's Follow must be written off (a sampled world
+    -- rotation composes with the parent's 3x3 only with Follow off)
+    fn putRotation obj plan = (
+        local c = rotationController obj
+        gathering = (nodeName obj) + " rotation"
+        case plan[1] of (
+            #value: (put ", \"local_rotation\": "; putQuatSource c; true)
+            #lookAt: (put ", \"look_at\": "; putLookAt obj c; true)
+            #list: (
+                raiseVersion 3
+                format ", \"rotation_list\": {\"average\": %, \"layers\": [" (jsonBool c.average) to:out
+                for i = 1 to c.count do (
+                    local sub = c[i].controller
+                    gathering = (nodeName obj) + " rotation layer " + (i as string)
+                    sep i
+                    format "{\"name\": %, \"weight\": " (jsonStr (c.getName i)) to:out
+                    -- a look-at layer's weight is a constant (planRotation checked it)
+                    if i == plan[2] then putNum (at time (startF as time) c.weight[i])
+                    else putFloatTrack (weightController c i) #(#weight, c, i)
+                    if classOf sub == LookAt_Constraint then (put ", \"look_at\": "; putLookAt obj sub)
+                    else (put ", \"rotation\": "; putQuatSource sub)
+                    put "}"
+                )
+                put "]}"
+                true
+            )
+            default: (
+                note ((nodeName obj) + ": its rotation is sampled per frame, with the path's Follow off (" + plan[2] + ": not in the format)")
+                put ", \"local_rotation\": "
+                putSampledWorldRotation obj
+                false
+            )
+        )
     ),
 
     -- --- one object ------------------------------------------------------------------------------
 
-    fn objectJson obj = (
+    fn putObject obj plan = (
         local label = nodeName obj
-        local ss = stringStream ""
-        format "{\"name\": %" (jsonStr label) to:ss
+        gathering = label
+        format "  {\"name\": %" (jsonStr label) to:out
         if obj.parent != undefined then (
             raiseVersion (if findItem objectNodes obj.parent > 0 then 3 else 2)
-            format ", \"parent\": %" (jsonStr (nodeName obj.parent)) to:ss
+            format ", \"parent\": %" (jsonStr (nodeName obj.parent)) to:out
             if not (inheritsAll obj) then (
                 raiseVersion 3
-                format ", \"inherit\": %" (inheritJson obj) to:ss
+                put ", \"inherit\": "
+                putInherit obj
+            )
+            if legacyLookAt obj then (
+                local p0 = (worldsOf obj.parent)[1]
+                if (abs ((length p0.row1) - 1.0)) + (abs ((length p0.row2) - 1.0)) + (abs ((length p0.row3) - 1.0)) > 1e-5 then
+                    note (label + ": a Target camera or light on a path under a scaled parent: its rotation is sampled relative to the parent, whose scale the bake applies and 3ds Max's LookAt controller does not")
             )
         )
-        if isCamera obj then format ", \"camera\": %" (cameraJson obj) to:ss
-        -- rot[3]: whether the constraint's Follow is written as it is (false for a sampled world
-        -- rotation, which composes with the parent's 3x3 only with Follow off)
-        local c = positionController obj
-        local representable = positionRepresentable c
-        local rot = if representable then rotationJson obj else #("local_rotation", sampledWorldRotation obj, false)
-        format ", \"%\": %" rot[1] rot[2] to:ss
+        if isCamera obj then (put ", \"camera\": "; putCamera obj)
+        local follow = putRotation obj plan[2]
         gathering = label + " scale"
-        local scaleText = vectorSource obj.scale.controller
-        if scaleText[1] == "{" then raiseVersion 2
-        format ", \"local_scale\": %" scaleText to:ss
-        if representable then (
-            local pos = positionJson obj rot[3]
-            format ", \"%\": %" pos[1] pos[2] to:ss
-            if pos[1] == "path_constraint" then format "%" (baseJson obj c 0) to:ss
-        ) else (
-            -- a world-space position layer (Position, Attachment, Surface constraint) or a nested list
-            note (label + ": its position controller (" + ((classOf c) as string) + ") holds a layer the format does not have: its position and rotation relative to the parent are sampled per frame")
-            gathering = label + " position"
-            format ", \"position\": %" (sampledLocalPosition obj) to:ss
+        put ", \"local_scale\": "
+        if putVectorSource obj.scale.controller then raiseVersion 2
+        putPosition obj plan[1] follow
+        if plan[3].count > 0 then (
+            raiseVersion 4
+            local ws = worldsOf obj
+            put ", \"anchors\": ["
+            for i = 1 to plan[3].count do (
+                local f = plan[3][i]
+                sep i
+                format "{\"time\": %, \"transform\": " (fmtNum f) to:out
+                putM3 ws[f - startF + 1]
+                put "}"
+            )
+            put "]"
         )
-        format ", \"reference\": %}" (referenceJson obj) to:ss
-        ss as string
+        if writeReferences then putReference obj
+        put "}"
+    ),
+
+    -- --- nodes ---------------------------------------------------------------------------------
+
+    fn putPlainNode n kind = (
+        gathering = "node " + (nodeName n)
+        format "  {\"name\": %" (jsonStr (nodeName n)) to:out
+        -- a node whose world is given names its parent only when the parent is written too
+        local p = n.parent
+        if p != undefined and (kind != #world or findItem objectNodes p > 0 or findItem plainNodes p > 0) then
+            format ", \"parent\": %" (jsonStr (nodeName p)) to:out
+        case kind of (
+            #local: (
+                raiseVersion 3
+                put ", \"local_transform\": "
+                if inheritsAll n then (
+                    local ws = worldsOf n
+                    local ps = worldsOf p
+                    putMatrices (for i = 1 to ws.count collect (ws[i] * (inverse ps[i])))
+                ) else (
+                    -- relative to the parent with some flag off: the transform controller's value
+                    putMatrices (for f = startF to endF collect (at time (f as time) n.transform.controller.value))
+                    put ", \"inherit\": "
+                    putInherit n
+                )
+            )
+            #lookat: (put ", \"look_at_controller\": "; putLookAtController n)
+            default: (
+                raiseVersion 2
+                put ", \"transform\": "
+                putMatrices (worldsOf n)
+            )
+        )
+        if isCamera n then (put ", \"camera\": "; putCamera n)
+        if kind != #world and writeReferences then putReference n
+        put "}"
     ),
 
     -- --- the whole file ----------------------------------------------------------------------
@@ -1042,30 +1232,24 @@ struct MaxpathExporter
     fn isObject n = (
         if legacyLookAt n then return (findPathConstraint n) != undefined
         if (findPathConstraint n) != undefined then return true
-        local k = rotationKind n
-        (k == #lookAt or k == #list) and (positionController n) != undefined
+        local c = rotationController n
+        (classOf c == LookAt_Constraint or classOf c == Rotation_List) and (positionController n) != undefined
     ),
 
-    fn addObject n = (if findItem objectNodes n == 0 then append objectNodes n),
+    fn addObject n = (if findItem objectNodes n == 0 and findItem plainNodes n == 0 then append objectNodes n),
 
-    -- the parent chain: objects where constrained (written as what they are, never twice),
-    -- nodes with their world transforms otherwise
+    -- the parent chain: objects where they hold a Path Constraint (they must be computed), nodes
+    -- with their world transforms otherwise (a frozen rig root's lists are not evaluated)
     fn addAncestors n = (
         local p = n.parent
         while p != undefined do (
-            if isObject p then addObject p else addPlain p #world
+            if (findPathConstraint p) != undefined then addObject p else addPlain p #world
             p = p.parent
         )
     ),
 
-    fn addPlain n kind = (
-        if findItem objectNodes n > 0 or findItem plainNodes n > 0 then return ok
-        append plainNodes n
-        append plainKinds kind
-    ),
-
-    -- every descendant of a written object: objects again where they are constrained, nodes with
-    -- their local transforms (or their LookAt controller) otherwise, parents before children
+    -- every descendant of a node the user gave: objects again where they are constrained, nodes
+    -- with their local transforms (or their LookAt controller) otherwise, parents before children
     fn addDescendants n = (
         for c in n.children do (
             if isObject c then addObject c
@@ -1074,36 +1258,63 @@ struct MaxpathExporter
         )
     ),
 
-    -- every value gathered, as text; the scene is left as it was found
-    fn gather objs = (
-        buildNames()
+    -- which nodes are written, and how; nothing is written yet
+    fn gatherNodes objs = (
         objectNodes = #()
+        objectPlans = #()
         plainNodes = #()
         plainKinds = #()
-        knotCache = #()
+        roots = #()
         local seen = #()
         -- each node once, however often it is given
         for obj in objs where isValidNode obj and findItem seen obj == 0 do (
             append seen obj
-            if isObject obj then addObject obj
-            else if legacyLookAt obj then addPlain obj #lookat
+            if isObject obj then (addObject obj; append roots obj)
+            else if legacyLookAt obj then (addPlain obj #lookat; append roots obj)
             else note ((nodeName obj) + ": no Path Constraint, Position_List or Look-At: not exported")
         )
         if objectNodes.count == 0 then throw "no object to export has a Path Constraint with a path"
-        -- ancestors: objects where constrained (written as what they are, never twice), nodes
-        -- with their world transforms otherwise; then every object's descendants
-        local selectedLookAts = for n in plainNodes collect n
         local i = 1
         while i <= objectNodes.count do (addAncestors objectNodes[i]; i += 1)
-        for n in selectedLookAts do addAncestors n
-        local k = 1
-        while k <= objectNodes.count do (addDescendants objectNodes[k]; k += 1)
-        -- the shapes of every constraint, checked before anything is written
-        local shapes = #()
+        for n in (for r in roots where findItem plainNodes r > 0 collect r) do addAncestors n
+        for r in roots do addDescendants r
+        -- each object's plan; an object whose constants its anchors cannot determine, or whose
+        -- controllers the format does not hold, is written as a node with its world transform
+        -- sampled per frame
+        local kept = #()
         for obj in objectNodes do (
+            gathering = nodeName obj
+            checkCancel()
+            local plan = planObject obj
+            if plan[1] == #sample then (
+                note ((nodeName obj) + ": " + plan[2] + ": its world transform is sampled per frame")
+                append plainNodes obj
+                append plainKinds #world
+            ) else (
+                append kept obj
+                append objectPlans plan
+            )
+        )
+        objectNodes = kept
+        -- a legacy LookAt node with a Link Info box unchecked: maxpath's rule (15.7) needs every
+        -- flag inherited
+        for j = 1 to plainNodes.count where plainKinds[j] == #lookat and not (inheritsAll plainNodes[j]) do (
+            note ((nodeName plainNodes[j]) + ": a Target camera or light with a Link Info box unchecked: its world transform is sampled per frame")
+            plainKinds[j] = #world
+        )
+        if objectNodes.count == 0 then throw "every object would be sampled (the warnings say why): the format needs at least one constrained object"
+        ok
+    ),
+
+    -- the shapes of every constraint written, checked before anything is written
+    fn gatherShapes = (
+        local shapes = #()
+        for k = 1 to objectNodes.count do (
+            local obj = objectNodes[k]
+            local kind = objectPlans[k][1][1]
+            if kind != #path and kind != #list then continue
             local c = positionController obj
-            if not (positionRepresentable c) then continue  -- sampled: its paths are not written
-            local pcs = if classOf c == Path_Constraint then #(c) else if classOf c == Position_List then (for i = 1 to c.count where classOf c[i].controller == Path_Constraint collect c[i].controller) else #()
+            local pcs = if kind == #path then #(c) else (for i = 1 to c.count where classOf c[i].controller == Path_Constraint collect c[i].controller)
             for pc in pcs do (
                 local live = 0
                 for i = 1 to pc.getNumTargets() do (
@@ -1117,68 +1328,96 @@ struct MaxpathExporter
                 if live == 0 then throw ((nodeName obj) + ": its Path Constraint has no path left (every one has been deleted)")
             )
         )
-        local shapeTexts = for shp in shapes collect shapeJson shp
-        local objectTexts = for obj in objectNodes collect objectJson obj
-        -- nodes last: objects and look-ats add the targets and upnodes they need
-        local nodeTexts = #()
-        local j = 1
-        while j <= plainNodes.count do (append nodeTexts (plainNodeJson plainNodes[j] plainKinds[j]); j += 1)
+        shapes
+    ),
+
+    -- the file, written as it goes: units and time, shapes, objects, nodes (objects and look-ats
+    -- add the targets and upnodes they need), then the summary and the format version
+    fn writeFile shapes = (
         -- 3ds Max's frames last TicksPerFrame ticks; the format's fps gives them exactly
         local fps = 4800.0 / TicksPerFrame
         if (TicksPerFrame * frameRate) != 4800 then
             note ("the frame rate " + (frameRate as string) + " does not divide 4800 ticks: 3ds Max's frames last " + (TicksPerFrame as string) + " ticks, written as " + (fmtNum fps) + " fps")
-        local ss = stringStream ""
-        format "{\"maxpath\": %,\n" version to:ss
-        format " \"source\": {\"application\": %, \"file\": %, \"exported\": %, \"exporter\": %" (jsonStr (applicationName())) (jsonStr (maxFilePath + maxFileName)) (jsonStr (exportedAt())) (jsonStr exporterName) to:ss
-        format ", \"warnings\": [" to:ss
-        for i = 1 to warnings.count do format "%%" (if i > 1 then ", " else "") (jsonStr warnings[i]) to:ss
-        format "]%},\n" extraSource to:ss
-        format " \"units\": {\"meters_per_unit\": %},\n" (fmtNum (metersPerUnit())) to:ss
-        format " \"time\": {\"fps\": %, \"start\": %, \"end\": %},\n" (fmtNum fps) (fmtNum startF) (fmtNum endF) to:ss
-        if nodeTexts.count > 0 then (
-            format " \"nodes\": [\n" to:ss
-            for i = 1 to nodeTexts.count do format "  %%\n" nodeTexts[i] (if i < nodeTexts.count then "," else "") to:ss
-            format " ],\n" to:ss
+        format "{\"units\": {\"meters_per_unit\": %},\n" (fmtNum (metersPerUnit())) to:out
+        format " \"time\": {\"fps\": %, \"start\": %, \"end\": %},\n" (fmtNum fps) (fmtNum startF) (fmtNum endF) to:out
+        put " \"shapes\": [\n"
+        for i = 1 to shapes.count do (
+            if i > 1 then put ",\n"
+            putShape shapes[i]
+            progressStep()
         )
-        format " \"shapes\": [\n" to:ss
-        for i = 1 to shapeTexts.count do format "  %%\n" shapeTexts[i] (if i < shapeTexts.count then "," else "") to:ss
-        format " ],\n \"objects\": [\n" to:ss
-        for i = 1 to objectTexts.count do format "  %%\n" objectTexts[i] (if i < objectTexts.count then "," else "") to:ss
-        format " ]\n}\n" to:ss
-        #(ss as string, objectNodes.count, plainNodes.count, shapes.count)
+        put "\n ],\n \"objects\": [\n"
+        for i = 1 to objectNodes.count do (
+            if i > 1 then put ",\n"
+            putObject objectNodes[i] objectPlans[i]
+            progressStep()
+        )
+        put "\n ]"
+        if plainNodes.count > 0 then (
+            raiseVersion 2
+            put ",\n \"nodes\": [\n"
+            local j = 1
+            while j <= plainNodes.count do (
+                if j > 1 then put ",\n"
+                putPlainNode plainNodes[j] plainKinds[j]
+                progressStep()
+                j += 1
+            )
+            put "\n ]"
+        )
+        format ",\n \"source\": {\"application\": %, \"file\": %, \"exported\": %, \"exporter\": %" (jsonStr (applicationName())) (jsonStr (maxFilePath + maxFileName)) (jsonStr (exportedAt())) (jsonStr exporterName) to:out
+        put ", \"warnings\": ["
+        for i = 1 to warnings.count do (sep i; put (jsonStr warnings[i]))
+        format "]%},\n" extraSource to:out
+        format " \"maxpath\": %\n}\n" version to:out
     ),
 
-    -- export objs to path: true, or false with the reason printed (never a dialog)
-    fn run objs path = (
+    -- export objs to path: true, or false with the reason printed (never a dialog). The file is
+    -- written to path + ".partial" and renamed at the end; on an error, Cancel or Esc the partial
+    -- file is removed and the scene is as it was (nothing in it was changed).
+    fn run objs path references:true = (
         warnings = #()
         version = 1
-        sense = undefined
-        fullWeight = undefined
+        failure = undefined
+        writeReferences = references
+        cacheNodes = #()
+        cacheWorlds = #()
+        progressDone = 0
         startF = animationRange.start.frame as integer
         endF = animationRange.end.frame as integer
-        -- the scene "needs saving" when its dirty flag is set or the undo stack holds entries; an
-        -- export adds no undo entry, and only temporary nodes can set the flag: cleared again
-        -- when it was clear before (a set flag is the user's and stays)
-        local neededSave = getSaveRequired()
-        local result = undefined
-        local failure = undefined
+        local partial = path + ".partial"
+        local shapes = #()
+        progressStart "maxpath: exporting"
         try (
-            with redraw off (with animate off (result = gather objs))
+            buildNameIndex()
+            gatherNodes objs
+            shapes = gatherShapes()
+            progressTotal = shapes.count + objectNodes.count + plainNodes.count
+            if doesFileExist partial then deleteFile partial
+            -- UTF-8 without a byte-order mark
+            out = createFile partial encoding:#utf8 writeBOM:false
+            if out == undefined then throw ("cannot write " + partial)
+            writeFile shapes
+            close out
+            out = undefined
         ) catch (
             failure = getCurrentException()
         )
-        dropMade()
-        if not neededSave then setSaveRequired false
+        if out != undefined then (try (close out) catch (); out = undefined)
+        progressEnd()
+        cacheNodes = #()
+        cacheWorlds = #()
+        if failure == undefined then (
+            if doesFileExist path then deleteFile path
+            if not (renameFile partial path) then failure = "cannot rename " + partial + " to " + path
+        )
         if failure != undefined then (
+            if doesFileExist partial then deleteFile partial
             format "maxpath: export failed: %\n" failure
+            for w in warnings do format "maxpath: warning: %\n" w
             return false
         )
-        -- the file is opened only now, with every value at hand: UTF-8 without a byte-order mark
-        local f = createFile path encoding:#utf8 writeBOM:false
-        if f == undefined then (format "maxpath: cannot write %\n" path; return false)
-        format "%" result[1] to:f
-        close f
-        format "maxpath: wrote % objects, % nodes and % shapes to % (format %)\n" result[2] result[3] result[4] path version
+        format "maxpath: wrote % objects, % nodes and % shapes to % (format %)\n" objectNodes.count plainNodes.count shapes.count path version
         for w in warnings do format "maxpath: warning: %\n" w
         true
     )
@@ -1187,7 +1426,7 @@ struct MaxpathExporter
 global maxpathExport
 global maxpathExportDialog
 
-fn maxpathExport objs path = ((MaxpathExporter()).run objs path)
+fn maxpathExport objs path references:true = ((MaxpathExporter()).run objs path references:references)
 
 fn maxpathExportDialog = (
     if selection.count == 0 then (messageBox "maxpath: select the path-constrained objects to export"; return false)

@@ -121,6 +121,22 @@ struct MaxpathSelfTest
         with animate on (for k in keys do at time k[1] (obj.pos = k[2]))
     ),
 
+    -- The senses of the inheritance bits, #(get, set), each true when a set bit means
+    -- "inherited" (the exporter takes the sources' word: getInheritanceFlags reads a set bit as
+    -- inherited; this measures it): a child given only bit 1 whose parent moves along X; whether
+    -- it follows gives the set sense, what getInheritanceFlags then reads for bit 1 the get sense.
+    -- The two helpers are the case's own nodes, deleted with it.
+    fn inheritSenses = (
+        local a = keep (Point name:(nm "sense parent") size:1)
+        local b = keep (Point name:(nm "sense child") size:1)
+        b.parent = a
+        setInheritanceFlags b #{1} keepPos:false
+        with animate off (a.position = [10, 0, 0])
+        local follows = (abs (b.transform.position.x - 10.0)) < 1e-3
+        local bits = getInheritanceFlags b
+        #(bits[1] == follows, follows)
+    ),
+
     -- --- the cases: each builds nodes and returns #(objects to export, probes) ---------------
 
     fn caseLine = (
@@ -498,9 +514,8 @@ struct MaxpathSelfTest
         setPercent pc #(#(0, 0), #(60, 100))
         local flag = keep (Box name:(nm "Flag keeping its heading") length:1 width:1 height:6 pos:[0, 0, 4])
         flag.parent = cart
-        -- every box checked but Rotate Z (bit 6), in the set sense the exporter measured
-        local ex = MaxpathExporter()
-        local senses = ex.inheritSenses()
+        -- every box checked but Rotate Z (bit 6), in the set sense measured here
+        local senses = inheritSenses()
         append measured #("getInheritanceFlags: a set bit means", if senses[1] then "inherited" else "not inherited")
         append measured #("setInheritanceFlags: a set bit means", if senses[2] then "inherited" else "not inherited")
         setInheritanceFlags flag (if senses[2] then #{1..5, 7..9} else #{6}) keepPos:true
