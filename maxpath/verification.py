@@ -75,9 +75,10 @@ PROBES = {
     "tangent_length": "custom Bezier handle lengths, written as fractions of the segment",
     "percent_scale": "key values scaled to the value the UI shows (keyValueScale)",
     "weight_tracks": "weights read as pc.weight[i] at each time, and their controllers' keys",
-    "base_position": "the base position, measured on a temporary helper carrying a copy of the "
-                     "node's transform controller, every weight at 0",
-    "relative_offset": "the Relative offset, measured on a temporary helper with Relative off",
+    "base_position": "the base position, written as an anchor (the object's own transform at a "
+                     "frame where every weight is 0) and solved by maxpath (semantics 16.2)",
+    "relative_offset": "the Relative offset, written as an anchor (the object's own transform at the "
+                       "start frame) and solved by maxpath (semantics 16.2)",
     "shape_copy": "knots of primitive shapes (Circle, Helix, Rectangle) read from an Editable "
                   "Spline copy of the evaluated shape, collapsed at the time asked for",
     "multi_spline": "a shape of several splines: every spline written, the constraint on the first",
@@ -94,16 +95,27 @@ PROBES = {
     "target_camera": "a Target camera or light whose position is on a path: the rotation sampled, "
                      "the user's target untouched; the LookAt controller as data otherwise",
     "roll": "the LookAt controller's roll_angle, in degrees",
-    "look_at": "the LookAt_Constraint as data: targets, axes, upnode, and the offset measured on "
-               "a helper with a fresh constraint (semantics 15.5)",
+    "look_at": "the LookAt_Constraint as data: targets, axes, upnode, and its offset written as an "
+               "anchor and solved by maxpath (semantics 16.3)",
     "position_list": "a Position_List's layers (path, offset), weights and Average flag",
     "rotation_list": "a Rotation_List's layers and weights",
-    "list_weight": "list weights read as percent (listFullWeight: what a full layer reads)",
+    "list_weight": "list weights read as percent (a full layer reads 100)",
     "children": "children of a constrained object, as local transforms (format 3)",
-    "inherit_flags": "Link Info inheritance flags, in the sense getInheritanceFlags was measured "
-                     "to have (inheritSenses)",
+    "inherit_flags": "Link Info inheritance flags, a set bit of getInheritanceFlags read as "
+                     "inherited (the self-test measures both senses)",
     "constrained_parent": "a constrained object whose parent is another constrained object",
     "dirty_flag": "the file's modified flag after an export of a freshly saved scene",
+    "slider": "the export does not depend on the time slider (exported again at frame 37)",
+    "sampled_object": "an object whose constants its anchors cannot determine, or whose controller "
+                      "the format does not hold (index mode, a list under an unchecked Link Info "
+                      "box): its world transform sampled per frame",
+    "shape_modifiers": "a shape with modifiers, read from a temporary collapsed copy",
+    "driven_shape": "a path whose own transform is driven by a constraint: its object transform "
+                    "sampled per frame",
+    "camera_reference": "3ds Max's own field of view, aspect and clipping per frame, against the "
+                        "camera the exporter wrote",
+    "unknown_camera": "a camera class the exporter does not know: warned, its .fov sampled",
+    "scope": "only the given nodes and their descendants are walked; a frozen rig root is a node",
     "semantics_bank": "maxpath's bank (docs/semantics.md section 6.5)",
     "semantics_loop": "percent folding with Loop on and off (section 3)",
     "semantics_constant_velocity": "Constant Velocity on and off (section 4)",
@@ -125,6 +137,7 @@ class SceneCheck:
     untouched: Optional[bool] = None  # the self-test's "scene_untouched" for this case
     skipped: bool = False             # no object has a reference block: nothing to verify
     refused: bool = False             # a case whose export must refuse (and did, writing nothing)
+    refusal: Optional[str] = None     # the exporter's reason, as the self-test recorded it
 
     @property
     def status(self) -> str:
@@ -212,7 +225,8 @@ class FolderVerification:
         for c in self.checks:
             label = c.case or os.path.basename(c.file)
             if c.refused:
-                lines.append(f"{label:44} {c.status:>6}  refused by the exporter, as it must be")
+                why = f" ({c.refusal})" if c.refusal else ""
+                lines.append(f"{label:44} {c.status:>6}  refused by the exporter, as it must be{why}")
                 continue
             if c.error is not None:
                 lines.append(f"{label:44} {'error':>6}  {c.error}")
@@ -327,9 +341,11 @@ def verify_paths(paths: Sequence[str], pos_tol: Optional[float] = None,
                         continue
                     full = os.path.normpath(os.path.join(p, case["file"]))
                     if case.get("refused_as_expected") is True:  # nothing written, as it must be
+                        why = case.get("refusal")
                         refusals.append(SceneCheck(full, case=str(case.get("case", case["file"])),
                                                    probes=tuple(case.get("probes") or ()),
-                                                   untouched=case.get("scene_untouched"), refused=True))
+                                                   untouched=case.get("scene_untouched"), refused=True,
+                                                   refusal=why if isinstance(why, str) else None))
                         continue
                     cases[full] = case
                     listed.append((full, str(case.get("case", case["file"]))))

@@ -223,6 +223,18 @@ def test_a_refusal_case_passes_when_the_export_refused(tmp_path):
     assert "refused by the exporter, as it must be" in run("verify", str(tmp_path / "st")).output
 
 
+def test_a_refusal_shows_the_reason_the_selftest_recorded(tmp_path):
+    selftest_folder.build(tmp_path / "st")
+    manifest = tmp_path / "st" / "selftest.json"
+    doc = json.loads(manifest.read_text(encoding="utf-8"))
+    (case,) = [c for c in doc["cases"] if c["case"] == "nurbs_path_refused"]
+    case["refusal"] = "shape mpst NURBS path (a path of mpst Box): a NURBS curve"
+    manifest.write_text(json.dumps(doc), encoding="utf-8")
+    out = run("verify", str(tmp_path / "st")).output
+    (line,) = [x for x in out.splitlines() if x.startswith("nurbs_path_refused")]
+    assert "as it must be (shape mpst NURBS path (a path of mpst Box): a NURBS curve)" in line
+
+
 def test_a_wrong_base_position_points_at_the_base_position_measurement(tmp_path):
     selftest_folder.build(tmp_path / "st", mistake=selftest_folder.wrong_base_position)
     result = verify_paths([str(tmp_path / "st")])

@@ -1,21 +1,28 @@
 /*
-maxpath_selftest.ms -- prove maxpath and its exporter against this 3ds Max, in minutes.
+maxpath_selftest.ms 4.0 -- prove maxpath and its exporter against this 3ds Max, in minutes.
 
-Builds one small scene per feature (Line, Circle, Helix, Rectangle, multi-spline and flattened
-paths; linear, Bezier with every tangent type, TCB and scripted percent tracks; custom tangents
-on unitless, percent and field-of-view tracks; animated weights and two paths; relative, also
-under a parent; loop; constant velocity; follow, bank, upside down; non-ASCII and duplicate
-names; Auto Key on; a moving parent; Free, Target, Physical cameras and a target light on paths;
-a Look-At constraint, with an upnode and Keep Initial Offset; a Position_List with an offset
-layer; a Rotation_List; children of a constrained car, one with an inheritance box unchecked; a
-camera on a path under a cart on another path; a Target camera chasing the car, with roll; a
-NURBS path, which the exporter must refuse), exports each as a user would (undo on) with
-maxpath_export.ms and its reference block into a folder, and after every export checks that the
-scene is as it was: transforms, keys, weights, targets, shapes, parents, the node count, the undo
-stack and the file's modified flag. It deletes what it built (undo on, as it was built) and
-restores the time slider, range and frame rate. Run it in any scene; an empty untitled one is
-quickest and also runs the freshly-saved-scene case (it saves the empty scene in the folder and
-resets to an untitled scene at the end).
+Builds one small scene per feature (Line, Circle, Helix, Rectangle, multi-spline, flattened,
+driven and modified paths; linear, Bezier with every tangent type, TCB and scripted percent
+tracks; custom tangents on unitless, percent and field-of-view tracks; animated weights and two
+paths; relative, also under a parent; loop; constant velocity; follow, bank, upside down;
+non-ASCII and duplicate names; Auto Key on; a moving parent; Free, Target, Physical (with Zoom)
+and unknown-class cameras and a target light on paths, a Target camera with Relative on and its
+weight keyed to 0; Look-At constraints, with an upnode and Keep Initial Offset; Position_Lists
+with an offset layer, keyed weights, Average, index mode, under an unchecked Link Info box; a
+Rotation_List; children of a constrained car, one with an inheritance box unchecked; a camera on
+a path under a cart on another path; a Target camera chasing the car, with roll; a frozen rig
+root of which one camera is given (scope); NURBS paths, which the exporter must refuse).
+
+Each case is built as one undo record (undo on, as a user would), exported twice with
+maxpath_export.ms and its reference blocks into a folder -- with the time slider at the start
+frame, then at frame 37 (both files must verify) --, and after each export the scene must be as
+it was: transforms, keys, weights, targets (valid, and the same node), shapes, parents, the node
+count, the undo stack and the file's modified flag. Then one `max undo` must remove exactly the
+case's nodes (the exports added no undo record) and one `max redo` bring them back, before the
+case is deleted. The time slider, range and frame rate are restored. Run it in any scene; an
+empty untitled one is quickest and also runs the freshly-saved-scene case (the scene is saved in
+the folder, its modified flag cleared with the case's undo record on the stack, and the flag
+watched through both exports; the scene is reset to untitled at the end).
 
     fileIn @"C:\tools\maxpath\exporters\3dsmax\tests\maxpath_selftest.ms"
     maxpathSelfTest @"C:\temp\maxpath-selftest"
@@ -25,10 +32,11 @@ then, where maxpath is installed:
     maxpath verify C:\temp\maxpath-selftest --report maxpath-selftest-report.md
 
 Each case names the assumptions of the exporter it probes (docs/exporter.md); the folder's
-selftest.json lists the cases, what each probes, whether the scene was untouched after each
-export, and what the self-test measured in 3ds Max itself (the sense of getInheritanceFlags).
-Node names start with a prefix no node of the scene has, so that the names the exporter gives do
-not depend on the nodes the user already has.
+selftest.json lists every export (the second of each case is "<case>_slider_37"), what it
+probes, whether the scene was untouched (undo and redo included), a refusal's reason, and what
+the self-test measured in 3ds Max itself (the senses of the inheritance bits, the modified
+flag). Node names start with a prefix no node of the scene has, so that the names the exporter
+gives do not depend on the nodes the user already has.
 */
 
 fileIn ((getFilenamePath (getThisScriptFilename())) + "..\\maxpath_export.ms")
@@ -38,16 +46,12 @@ struct MaxpathSelfTest
     folder = "",
     prefix = "",       -- starts every built node's name: no existing node starts with it
     made = #(),        -- every node a case builds: deleted after its export (undo on)
-    results = #(),     -- #(case, file, probes, exported, untouched, refused) per case
+    results = #(),     -- per export: #(case, file, probes, exported, untouched, refused, refusal,
+                       -- in scope, undo removes the case, redo restores it)
     measured = #(),    -- #(name, value) measured in 3ds Max itself, for the manifest
 
     fn keep n = (append made n; n),
     fn nm s = (prefix + s),
-
-    fn dropMade = (
-        for n in made where isValidNode n do delete n
-        made = #()
-    ),
 
     fn choosePrefix = (
         local k = 1
@@ -553,20 +557,192 @@ struct MaxpathSelfTest
         #(#(car, cam), #("target_camera", "roll"))
     ),
 
+    -- --- cases new in 4.0 ---------------------------------------------------------------------
+
+    -- a Position_List: the path at full weight, then an offset layer whose weight is keyed
+    fn caseKeyedListWeights = (
+        local shp = wobblyLine "Keyed list path"
+        local b = makeBox "Box with keyed list weights"
+        local lst = Position_List()
+        b.position.controller = lst
+        local pc = Path_Constraint()
+        lst.available.controller = pc
+        pc.appendTarget shp 50.0
+        setPercent pc #(#(0, 0), #(60, 100))
+        local bob = Position_XYZ()
+        lst.available.controller = bob
+        bob.value = [0, 0, 15]
+        -- list weights read and set in percent (a full layer reads 100)
+        with animate on (at time 0 (lst.weight[lst.count] = 0.0); at time 30 (lst.weight[lst.count] = 100.0); at time 60 (lst.weight[lst.count] = 40.0))
+        #(#(b), #("position_list", "list_weight"))
+    ),
+
+    -- Average Weights on: 3ds Max divides by the weights' total at tick 0
+    fn caseListAverage = (
+        local shp = wobblyLine "Averaged list path"
+        local b = makeBox "Box with averaged list weights"
+        local lst = Position_List()
+        b.position.controller = lst
+        local pc = Path_Constraint()
+        lst.available.controller = pc
+        pc.appendTarget shp 50.0
+        setPercent pc #(#(0, 0), #(60, 100))
+        local bob = Position_XYZ()
+        lst.available.controller = bob
+        bob.value = [0, 10, 5]
+        lst.weight[lst.count] = 60.0
+        lst.average = true
+        #(#(b), #("position_list", "list_weight"))
+    ),
+
+    -- index mode (3ds Max 2024+): the exporter samples the object
+    fn caseListIndexMode = (
+        local shp = wobblyLine "Index mode path"
+        local b = makeBox "Box with an index-mode list"
+        local lst = Position_List()
+        b.position.controller = lst
+        local pc = Path_Constraint()
+        lst.available.controller = pc
+        pc.appendTarget shp 50.0
+        setPercent pc #(#(0, 0), #(60, 100))
+        lst.indexMode = true
+        lst.index = lst.count
+        #(#(b), #("sampled_object", "position_list"))
+    ),
+
+    -- Relative on a Target camera whose path weight is keyed to 0: two constants (the offset and
+    -- the base position), so the camera is sampled; its target must stay valid and its target
+    fn caseTargetCameraRelativeWeightZero = (
+        local shp = keep (Circle name:(nm "Relative camera path") radius:120 pos:[0, 0, 70])
+        local tgt = keep (Targetobject name:(nm "Relative camera aim") pos:[0, 0, 0])
+        local cam = keep (Targetcamera name:(nm "Relative target camera") pos:[0, -200, 90] fov:45 target:tgt)
+        local pc = constrain cam shp
+        pc.relative = true
+        setPercent pc #(#(0, 0), #(60, 100))
+        setWeightKeys pc 1 #(#(0, 50.0), #(25, 0.0), #(35, 0.0), #(60, 50.0))
+        #(#(cam), #("target_camera", "sampled_object"))
+    ),
+
+    -- a Position_List under a turning parent with Link Info's Rotate Z unchecked: sampled
+    fn caseListUnderUncheckedLink = (
+        local shp = wobblyLine "List path under an unchecked link"
+        local rig = keep (Dummy name:(nm "Unchecked rig"))
+        keyed rig #(#(0, [0, 0, 0]), #(60, [30, 20, 0]))
+        with animate on (at time 60 (rotate rig (angleaxis 45 [0, 0, 1])))
+        local b = makeBox "Listed box under an unchecked link"
+        b.parent = rig
+        local lst = Position_List()
+        b.position.controller = lst
+        local pc = Path_Constraint()
+        lst.available.controller = pc
+        pc.appendTarget shp 50.0
+        setPercent pc #(#(0, 0), #(60, 100))
+        -- every box checked but Rotate Z (bit 6): a set bit means inherited
+        setInheritanceFlags b #{1..5, 7..9} keepPos:false
+        #(#(b), #("sampled_object", "inherit_flags"))
+    ),
+
+    -- a path whose own transform is driven by a Position constraint to a moving point
+    fn caseDrivenShape = (
+        local shp = wobblyLine "Driven path"
+        local pilot = keep (Point name:(nm "Path pilot"))
+        keyed pilot #(#(0, [0, 0, 0]), #(60, [0, 80, 40]))
+        local posc = Position_Constraint()
+        shp.position.controller = posc
+        posc.appendTarget pilot 50.0
+        local b = makeBox "Box on a driven path"
+        local pc = constrain b shp
+        pc.follow = true
+        setPercent pc #(#(0, 0), #(60, 100))
+        #(#(b), #("driven_shape"))
+    ),
+
+    -- a Line with an XForm modifier: read from a temporary collapsed copy
+    fn caseShapeWithModifiers = (
+        local shp = wobblyLine "Modified path"
+        local xf = XForm()
+        addModifier shp xf
+        xf.gizmo.scale = [1.5, 0.7, 1]
+        local b = makeBox "Box on a modified path"
+        local pc = constrain b shp
+        pc.follow = true
+        setPercent pc #(#(0, 0), #(60, 100))
+        #(#(b), #("shape_modifiers", "shape_copy"))
+    ),
+
+    -- a Physical camera zooming (Zoom factor keyed), lens breathing off
+    fn casePhysicalZoom = (
+        local shp = keep (Circle name:(nm "Physical zoom path") radius:110 pos:[0, 0, 50])
+        local cam = keep (Physical name:(nm "Physical zoom camera"))
+        cam.targeted = false
+        cam.specify_fov = false
+        cam.lens_breathing_amount = 0.0
+        cam.film_width_mm = 36.0
+        cam.focal_length_mm = 50.0
+        with animate on (at time 0 (cam.zoom_factor = 1.0); at time 60 (cam.zoom_factor = 2.0))
+        local pc = constrain cam shp
+        pc.follow = true
+        pc.axis = 2
+        setPercent pc #(#(0, 0), #(60, 100))
+        #(#(cam), #("physical_camera", "camera_reference"))
+    ),
+
+    -- a real NURBS curve (a Circle converted): the export must refuse it, naming it
+    fn caseRealNurbs = (
+        local c = keep (Circle name:(nm "NURBS circle") radius:40)
+        convertTo c NURBSCurveshape
+        local b = makeBox "Box on a NURBS circle"
+        constrain b c
+        #(#(b), #("nurbs_refused"))
+    ),
+
+    -- a camera class the exporter does not know (V-Ray's, when installed): warned, fov sampled
+    fn caseUnknownCamera = (
+        if VRayPhysicalCamera == undefined then throw "no V-Ray camera class in this 3ds Max"
+        local shp = keep (Circle name:(nm "Unknown camera path") radius:100 pos:[0, 0, 60])
+        local cam = keep (VRayPhysicalCamera name:(nm "V-Ray camera"))
+        local pc = constrain cam shp
+        pc.follow = true
+        pc.axis = 2
+        setPercent pc #(#(0, 0), #(60, 100))
+        #(#(cam), #("unknown_camera", "camera_reference"))
+    ),
+
+    -- scope: a frozen rig root (Freeze Transforms' lists) with a camera on a rail and a box; only
+    -- the camera is given, so the box must not be written and the root is a node
+    fn caseFrozenRigScope = (
+        local root = keep (Dummy name:(nm "Frozen rig root"))
+        keyed root #(#(0, [0, 0, 0]), #(60, [40, 0, 10]))
+        root.position.controller = Position_List()
+        root.rotation.controller = Rotation_List()
+        local rail = makeLine "Scope rail" #([-30, 0, 20], [0, 15, 25], [30, 0, 20])
+        rail.parent = root
+        local cam = keep (Freecamera name:(nm "Scope camera") fov:50)
+        cam.parent = root
+        local pc = constrain cam rail
+        pc.follow = true
+        pc.axis = 2
+        setPercent pc #(#(0, 0), #(60, 100))
+        local other = makeBox "Scope sibling left out"
+        other.parent = root
+        #(#(cam), #("scope", "parents", "cameras"))
+    ),
+
     -- --- running ----------------------------------------------------------------------------
 
     fn undoPuts = (try (theHold.GetGlobalPutCount()) catch (undefined)),
 
     -- what an export must not change: transforms, percent keys, weights, targets, shapes and
     -- parents of the case's nodes, the node count, the undo stack and the modified flag
-    fn fingerprint objs = (
+    fn fingerprint = (
         local ss = stringStream ""
         format "nodes %|undo %|modified %|" objects.count (undoPuts()) (getSaveRequired()) to:ss
         for o in made where isValidNode o do (
             format "%<%|" o.name (if o.parent == undefined then "" else o.parent.name) to:ss
             for f in #(0, 17, 33, 60) do format "%|" (at time f o.transform) to:ss
             local tgt = try (o.target) catch (undefined)
-            if tgt != undefined then format "target %|" (isValidNode tgt) to:ss
+            -- a Target camera keeps its own target: valid, and the same node
+            if tgt != undefined then format "target % %|" (isValidNode tgt) (if isValidNode tgt then tgt.inode.handle else -1) to:ss
             if superClassOf o == Shape then format "splines %|" (try (numSplines o) catch (-1)) to:ss
             local pc = try (o.position.controller) catch (undefined)
             if classOf pc == Path_Constraint then (
@@ -577,49 +753,104 @@ struct MaxpathSelfTest
         ss as string
     ),
 
-    fn runCase caseName built autoKey:false refuse:false = (
-        local objs = built[1]
-        local file = caseName + ".json"
-        local before = fingerprint objs
-        local ex = MaxpathExporter()
-        local probes = built[2]
-        local ps = stringStream ""
-        for i = 1 to probes.count do format "%\"%\"" (if i > 1 then ", " else "") probes[i] to:ps
-        ex.extraSource = ", \"selftest\": {\"case\": " + (ex.jsonStr caseName) + ", \"probes\": [" + (ps as string) + "]}"
-        local savedKey = animButtonState
-        if autoKey then animButtonState = true
-        local exported = ex.run objs (folder + "\\" + file)
-        animButtonState = savedKey
-        local untouched = (fingerprint objs) == before
-        if not untouched then format "maxpath self-test: % changed the scene\n" caseName
-        -- a refusal case passes when the export refused (and wrote nothing)
-        local refused = refuse and not exported and not (doesFileExist (folder + "\\" + file))
-        append results #(caseName, file, probes, exported, untouched, refused)
-        dropMade()
+    -- a case is built as one undo record, as one user action
+    fn buildUndoable builder args = (
+        undo "maxpath self-test case" on (
+            case args.count of (
+                0: builder()
+                1: builder args[1]
+                default: builder args[1] args[2]
+            )
+        )
     ),
 
-    -- a freshly saved scene: the export must leave its modified flag clear (only in a scene that
-    -- was empty and untitled: it is saved in the folder and reset to untitled after)
-    fn runFreshSave = (
-        local built = caseLine()
-        saveMaxFile (folder + "\\selftest_scene.max") quiet:true
-        local clean = not (getSaveRequired())
-        runCase "freshly_saved_scene" #(built[1], #("dirty_flag"))
-        -- getSaveRequired also counts undo entries: what it said right after the save is recorded
-        append measured #("getSaveRequired() right after saving", if clean then "false" else "true")
+    -- every node the case made (all carry the prefix), deleted with undo on; the list is taken
+    -- first, and a Target camera's target may go with its camera
+    fn dropCase = (
+        for o in (for o in objects where matchPattern o.name pattern:(prefix + "*") collect o) where isValidNode o do delete o
+        made = #()
+    ),
+
+    fn fileText path = (
+        local fs = openFile path mode:"r"
+        if fs == undefined then return ""
+        local ss = stringStream ""
+        while not eof fs do format "%\n" (readLine fs) to:ss
+        close fs
+        ss as string
+    ),
+
+    -- build a case, export it twice (the time slider at the start frame, then at frame 37: both
+    -- must verify), check after each export that the scene is as it was, then that one undo
+    -- removes exactly the case's nodes (the exports added no undo record) and one redo brings
+    -- them back. refuse: a text the refusal's reason must contain; absent: a name the file must
+    -- not hold (scope); freshSave: the scene is saved first and its modified flag cleared, so
+    -- that the flag is watched with a non-empty undo stack
+    fn runCase caseName builder args:#() autoKey:false refuse:"" absent:"" freshSave:false = (
+        local count0 = objects.count
+        local built = buildUndoable builder args
+        local objs = built[1]
+        local probes = built[2]
+        local count1 = objects.count
+        if freshSave then (
+            saveMaxFile (folder + "\\selftest_scene.max") quiet:true
+            append measured #("getSaveRequired() right after saving", if getSaveRequired() then "true" else "false")
+            setSaveRequired false
+            append measured #("getSaveRequired() after setSaveRequired false, with the case's undo record", if getSaveRequired() then "true" else "false")
+        )
+        local before = fingerprint()
+        local entries = #()
+        for pass = 1 to 2 do (
+            local name = if pass == 1 then caseName else caseName + "_slider_37"
+            local file = name + ".json"
+            local path = folder + "\\" + file
+            sliderTime = if pass == 1 then animationRange.start else 37f
+            local ex = MaxpathExporter()
+            local ps = stringStream ""
+            local passProbes = for p in probes collect p
+            if pass == 2 then append passProbes "slider"
+            for i = 1 to passProbes.count do format "%\"%\"" (if i > 1 then ", " else "") passProbes[i] to:ps
+            ex.extraSource = ", \"selftest\": {\"case\": " + (ex.jsonStr name) + ", \"probes\": [" + (ps as string) + "], \"slider\": " + ((sliderTime.frame as integer) as string) + "}"
+            local savedKey = animButtonState
+            if autoKey then animButtonState = true
+            local exported = ex.run objs path
+            animButtonState = savedKey
+            local untouched = (fingerprint()) == before
+            if not untouched then format "maxpath self-test: % changed the scene\n" name
+            local reason = if exported or ex.failure == undefined then "" else (ex.failure as string)
+            -- a refusal case passes when the export refused for the reason expected, writing nothing
+            local refused = refuse != "" and not exported and not (doesFileExist path) and (findString reason refuse) != undefined
+            local scoped = absent == "" or not exported or (findString (fileText path) absent) == undefined
+            if not scoped then format "maxpath self-test: % wrote % (out of scope)\n" name absent
+            append entries #(name, file, passProbes, exported, untouched, refused, reason, scoped)
+        )
+        sliderTime = animationRange.start
+        -- one undo removes exactly the case's nodes; one redo brings them back (the max commands
+        -- run through execute: the syntax check's grammar has no `max undo`)
+        execute "max undo"
+        local undone = objects.count == count0 and (for n in made where isValidNode n collect n).count == 0
+        execute "max redo"
+        local redone = objects.count == count1
+        if not (undone and redone) then format "maxpath self-test: % undo % redo %\n" caseName undone redone
+        for e in entries do (append e undone; append e redone; append results e)
+        dropCase()
     ),
 
     fn writeManifest = (
         local ex = MaxpathExporter()
         local f = createFile (folder + "\\selftest.json") encoding:#utf8 writeBOM:false
-        format "{\"maxpath_selftest\": 2, \"application\": %, \"fps\": %, \"measured\": {" (ex.jsonStr (ex.applicationName())) frameRate to:f
+        format "{\"maxpath_selftest\": 3, \"application\": %, \"exporter\": %, \"fps\": %, \"measured\": {" (ex.jsonStr (ex.applicationName())) (ex.jsonStr ex.exporterName) frameRate to:f
         for i = 1 to measured.count do format "%%: %" (if i > 1 then ", " else "") (ex.jsonStr measured[i][1]) (ex.jsonStr measured[i][2]) to:f
         format "}, \"cases\": [\n" to:f
         for i = 1 to results.count do (
             local r = results[i]
             local ps = stringStream ""
             for j = 1 to r[3].count do format "%\"%\"" (if j > 1 then ", " else "") r[3][j] to:ps
-            format "  {\"case\": %, \"file\": %, \"probes\": [%], \"exported\": %, \"scene_untouched\": %" (ex.jsonStr r[1]) (ex.jsonStr r[2]) (ps as string) (ex.jsonBool r[4]) (ex.jsonBool r[5]) to:f
+            -- the scene counts as untouched only if undo and redo behaved as well
+            local untouched = r[5] and r[9] and r[10]
+            format "  {\"case\": %, \"file\": %, \"probes\": [%], \"exported\": %, \"scene_untouched\": %" (ex.jsonStr r[1]) (ex.jsonStr r[2]) (ps as string) (ex.jsonBool r[4]) (ex.jsonBool untouched) to:f
+            format ", \"undo_removes_the_case\": %, \"redo_restores_it\": %, \"in_scope\": %" (ex.jsonBool r[9]) (ex.jsonBool r[10]) (ex.jsonBool r[8]) to:f
+            if r[7] != "" then format ", \"refusal\": %" (ex.jsonStr r[7]) to:f
             if r[6] then format ", \"refused_as_expected\": true" to:f
             format "}%\n" (if i < results.count then "," else "") to:f
         )
@@ -627,10 +858,15 @@ struct MaxpathSelfTest
         close f
     ),
 
-    -- a case that cannot be built in this 3ds Max (a class it lacks) is reported, not fatal
+    -- a case that cannot be built in this 3ds Max (a class or property it lacks) is reported,
+    -- not fatal
     fn tryCase caseName builder = (
-        local built = try (builder()) catch (format "maxpath self-test: % skipped: %\n" caseName (getCurrentException()); dropMade(); undefined)
-        if built != undefined then runCase caseName built
+        local failed = false
+        try (runCase caseName builder) catch (
+            format "maxpath self-test: % skipped: %\n" caseName (getCurrentException())
+            failed = true
+        )
+        if failed then dropCase()
     ),
 
     fn run dir = (
@@ -647,53 +883,64 @@ struct MaxpathSelfTest
         -- cases run as a user would: undo on (each build, export and delete is undoable)
         try (
             animationRange = interval 0 60
-            runCase "line_linear" (caseLine())
+            runCase "line_linear" caseLine
             for t in #(#smooth, #linear, #step, #fast, #slow, #custom, #flat, #auto) do
-                runCase ("bezier_" + (t as string)) (caseBezier t)
-            runCase "bank_amount_custom_tangents" (caseBankTangents())
+                runCase ("bezier_" + (t as string)) caseBezier args:#(t)
+            runCase "bank_amount_custom_tangents" caseBankTangents
             -- the tangent factor depends on the frame rate: the smooth case again at 24 fps
             frameRate = 24
             animationRange = interval 0 60
-            runCase "bezier_smooth_24fps" (caseBezier #smooth)
+            runCase "bezier_smooth_24fps" caseBezier args:#(#smooth)
             frameRate = savedRate
             animationRange = interval 0 60
-            runCase "helix_tcb" (caseTCB())
-            runCase "rectangle_script" (caseScript())
-            runCase "circle_follow_bank" (caseCircle())
-            runCase "two_paths_animated_weights" (caseTwoPaths())
-            runCase "base_position" (caseBasePosition())
-            runCase "relative" (caseRelative())
-            runCase "relative_under_a_parent" (caseRelativeUnderParent())
-            runCase "loop_on" (caseLoop true)
-            runCase "loop_off" (caseLoop false)
-            runCase "constant_velocity_on" (caseConstantVelocity true)
-            runCase "constant_velocity_off" (caseConstantVelocity false)
-            runCase "upside_down_vertical_loop" (caseUpsideDown())
-            runCase "multi_spline_path" (caseMultiSpline())
-            runCase "flattened_shape" (caseFlattened())
-            runCase "nurbs_path_refused" (caseNurbs()) refuse:true
-            runCase "names_non_ascii_and_duplicates" (caseNames())
-            runCase "auto_key_on" (caseTwoPaths()) autoKey:true
-            runCase "moving_parent" (caseParent())
-            runCase "camera" (caseCamera())
-            runCase "fov_custom_tangents" (caseFovTangents())
-            runCase "target_camera_on_a_path" (caseTargetCamera())
-            runCase "target_light_on_a_path" (caseTargetLight())
+            runCase "helix_tcb" caseTCB
+            runCase "rectangle_script" caseScript
+            runCase "circle_follow_bank" caseCircle
+            runCase "two_paths_animated_weights" caseTwoPaths
+            runCase "base_position" caseBasePosition
+            runCase "relative" caseRelative
+            runCase "relative_under_a_parent" caseRelativeUnderParent
+            runCase "loop_on" caseLoop args:#(true)
+            runCase "loop_off" caseLoop args:#(false)
+            runCase "constant_velocity_on" caseConstantVelocity args:#(true)
+            runCase "constant_velocity_off" caseConstantVelocity args:#(false)
+            runCase "upside_down_vertical_loop" caseUpsideDown
+            runCase "multi_spline_path" caseMultiSpline
+            runCase "flattened_shape" caseFlattened
+            runCase "nurbs_path_refused" caseNurbs refuse:"NURBS"
+            runCase "nurbs_circle_refused" caseRealNurbs refuse:"NURBS"
+            runCase "names_non_ascii_and_duplicates" caseNames
+            runCase "auto_key_on" caseTwoPaths autoKey:true
+            runCase "moving_parent" caseParent
+            runCase "camera" caseCamera
+            runCase "fov_custom_tangents" caseFovTangents
+            runCase "target_camera_on_a_path" caseTargetCamera
+            runCase "target_light_on_a_path" caseTargetLight
+            runCase "target_camera_relative_weight_zero" caseTargetCameraRelativeWeightZero
             tryCase "physical_camera" casePhysicalCamera
-            runCase "look_at" (caseLookAt())
-            runCase "look_at_upnode_keep_offset" (caseLookAtUpnode())
-            runCase "position_list_offset_layer" (casePositionList())
-            runCase "rotation_list" (caseRotationList())
-            runCase "children_of_a_car" (caseChildren())
-            runCase "inheritance_rotate_z_off" (caseInheritance())
-            runCase "camera_under_a_constrained_cart" (caseConstrainedParent())
-            runCase "target_camera_chasing_a_car" (caseChase())
-            if emptyUntitled then runFreshSave()
+            tryCase "physical_camera_zoom" casePhysicalZoom
+            tryCase "unknown_camera_class" caseUnknownCamera
+            runCase "look_at" caseLookAt
+            runCase "look_at_upnode_keep_offset" caseLookAtUpnode
+            runCase "position_list_offset_layer" casePositionList
+            runCase "position_list_keyed_weights" caseKeyedListWeights
+            runCase "position_list_average" caseListAverage
+            tryCase "position_list_index_mode" caseListIndexMode
+            runCase "position_list_under_an_unchecked_link" caseListUnderUncheckedLink
+            runCase "rotation_list" caseRotationList
+            runCase "children_of_a_car" caseChildren
+            runCase "inheritance_rotate_z_off" caseInheritance
+            runCase "camera_under_a_constrained_cart" caseConstrainedParent
+            runCase "target_camera_chasing_a_car" caseChase
+            runCase "driven_shape" caseDrivenShape
+            runCase "shape_with_modifiers" caseShapeWithModifiers
+            runCase "frozen_rig_root_scope" caseFrozenRigScope absent:"Scope sibling"
+            if emptyUntitled then runCase "freshly_saved_scene" caseLine freshSave:true
             else append measured #("freshly_saved_scene", "not run: it runs only in an empty, untitled scene")
         ) catch (
             failure = getCurrentException()
         )
-        dropMade()
+        dropCase()
         frameRate = savedRate
         animationRange = savedRange
         sliderTime = savedSlider
@@ -702,7 +949,7 @@ struct MaxpathSelfTest
         if emptyUntitled and maxFileName != "" then resetMaxFile #noPrompt
         if failure != undefined then format "maxpath self-test stopped: %\n" failure
         local good = 0
-        for r in results where (r[4] or r[6]) and r[5] do good += 1
+        for r in results where (r[4] or r[6]) and r[5] and r[8] and r[9] and r[10] do good += 1
         format "maxpath self-test: % of % cases exported (or refused as expected) with the scene untouched, in %\n" good results.count folder
         format "next, where maxpath is installed: maxpath verify \"%\" --report maxpath-selftest-report.md\n" folder
         failure == undefined
