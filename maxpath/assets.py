@@ -14,8 +14,7 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from .atomic import check_target
-from .bakedata import scene_record
-
+from .bakedata import BakeData
 from .channels import LocalChannels
 from .convert import world_to_output
 from .diagnostics import Diagnostic
@@ -60,7 +59,7 @@ def _match(scene: Scene, names: Sequence[str], asset, target: AssetTarget, field
                          f"(objects and nodes: {', '.join(known)})")
     sources = [(n, getattr(_item(scene, n), field_name)) for n in names]
     return resolve(sources, asset.candidates(), dict(target.mapping), asset.path, asset.lookup,
-                   field_name, asset.normalize, getattr(asset, "prefer", None))
+                   field_name, asset.normalize, asset.prefer)
 
 
 def _depth(asset, key) -> int:
@@ -103,8 +102,7 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
     for file in written:
         check_target(file, [scene.file] if scene.file else [])
         check_target(file, [target.path], f"the asset {target.path}")
-    module = mode.load()
-    asset = module.open_asset(target.path)
+    asset = mode.open(target.path)
     # -o never replaces a file the asset uses: its layers, references, payloads, textures, buffers
     for file in written:
         check_target(file, sorted(asset.files()), f"a file the asset {target.path} uses")
@@ -114,12 +112,12 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
     timebase = Timebase.of(scene)  # one per bake
     timeline = output_timeline(scene, options.frames, timebase)
     frames, out_frames, out_fps = timeline.frames, timeline.out_frames, timeline.out_fps
-    if options.frames.start_at is not None and len(out_frames) and hasattr(asset, "anchor"):
+    if options.frames.start_at is not None and len(out_frames):
         asset.anchor(options.frames.start_at, float(out_frames[0]))
     basis = asset.basis(scene.units.meters_per_unit, options)
     evaluator = Evaluator(scene, frames, SceneTables(scene, timebase))
     nf = len(frames)
-    warnings: List[Diagnostic] = list(timeline.warnings) + list(getattr(asset, "diagnostics", []))
+    warnings: List[Diagnostic] = list(timeline.warnings) + list(asset.diagnostics)
     # evaluate and convert: every matched entity's world in the asset's basis and units
     converted: Dict[str, np.ndarray] = {}
     bases = {n: basis.for_item(_item(scene, n).camera) for n in names}
@@ -141,12 +139,11 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
     # relative: each matched prim against its parent as the result composes, ancestors first
     key_of = dict(zip(names, keys, strict=True))
     matched = {key: name for name, key in key_of.items()}
-    problem = getattr(asset, "moving_ancestor", None)
     worlds: Dict = {}
     nodes = {}
     for name in sorted(names, key=lambda n: _depth(asset, key_of[n])):
         key = key_of[name]
-        if problem is not None and (why := problem(key, matched)):
+        if why := asset.moving_ancestor(key, matched):
             raise OutputError(f"{asset.path}: {name}: {why}")
         worlds[key] = converted[name]
         pw = parent_worlds(asset, key, matched, worlds, out_frames, out_fps)
@@ -160,7 +157,7 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
         node = ch.assemble(name, kind, None, bake_camera(_item(scene, name).camera, frames, timebase,
                                                          basis.unit_scale, warnings, name))
         if node.sheared:
-            if family.sheared_local != "matrix":
+            if family.capabilities(options).sheared_local != "matrix":
                 raise OutputError(f"{name}: its local transform under the asset's parent is sheared "
                                   f"(a rotated, non-uniformly scaled parent): {family.title} cannot hold it")
             warnings.append(Diagnostic("sheared-local", "its local transform under the asset's parent "
@@ -169,9 +166,10 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
     if check:
         check(warnings)
     # a dry run goes as far as the bake (every check, the whole output built) and writes nothing
-    changes = module.write_asset(asset, [(key_of[n], nodes[n]) for n in names], out_frames, out_fps,
-                                 output, format_.name, warnings, options, scene.file, dry_run=dry_run,
-                                 scene=scene_record(frames, scene.time.fps))
+    data = BakeData(out_frames, out_fps, scene.units.meters_per_unit / basis.unit_scale, basis.up.upper(),
+                    [nodes[n] for n in names], [], warnings, scene.file, scene_frames=frames,
+                    scene_fps=scene.time.fps)
+    changes = asset.write([key_of[n] for n in names], data, output, format_.name, options, dry_run)
     if dry_run:
         return DryRun(matching.describe(), changes)
     return BakeReport(output, format_.name, sum(scene.has_object(n) for n in names), len(frames), warnings,

@@ -143,7 +143,7 @@ def asset_dependencies(mode: str, path: str) -> List[str]:
     from .errors import MaxpathError
     from .formats import asset_mode
     try:
-        found = asset_mode(mode).load().open_asset(path).files()
+        found = asset_mode(mode).open(path).files()
     except MaxpathError:
         return []
     me = os.path.abspath(path)

@@ -185,6 +185,6 @@ def load_tracks(path: str, frames=None, lenient: bool = False, limits=None) -> T
     """
     reader = reader_for(path)
     if reader is not None:
-        return reader.read_tracks(path, frames)
+        return reader(path, frames)
     scene = load_scene(path, strict=not lenient, limits=limits or Limits())
     return from_evaluation(evaluate(scene, frames=frames), path)

@@ -327,8 +327,7 @@ def adapt(data: BakeData, fmt: Format, state: _Bake, options: BakeOptions) -> No
     """Apply the format's declared limits (:class:`~maxpath.formats.base.Family`): a sheared
     local moves to the top level with its world transform (semantics 10; its children keep
     their locals relative to it), an animated field of view is written at its first value."""
-    family = fmt.family
-    if family.sheared_local == "top-level":
+    if fmt.family.capabilities(options).sheared_local == "top-level":
         for i, node in enumerate(data.nodes):
             if node.sheared and node.parent is not None:
                 moved = state.top_level(node.name, node.kind, node.camera)
@@ -436,7 +435,7 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
             return report
     if worker is None:
         worker = sc.samples >= WORKER_MIN_SAMPLES
-    if format_.family.streams and worker and worker_available():
+    if format_.family.capabilities(options).streams and worker and worker_available():
         data = prepare_streamed(scene, options, format_, progress, check, sc)
     else:
         data = prepare(scene, options, format_, progress, sc)
@@ -504,7 +503,9 @@ def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Fo
         if progress:
             progress("writing", 0, 1)
     try:
-        format_.family.chunk_writer().write_chunks(chunks(), output, format_.name, options, t.out_frames)
+        chunk_writer = format_.family.provides.chunk_writer
+        assert chunk_writer is not None  # chunk_frames is None without one
+        chunk_writer(chunks(), output, format_.name, options, t.out_frames)
     except ChunksDisagree:
         return None
     except OSError as e:
@@ -515,7 +516,7 @@ def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Fo
 def write(data: BakeData, output: str, fmt: Format, options: BakeOptions) -> None:
     """The write step: the format's writer, atomically (it reads a stream to its end)."""
     try:
-        fmt.writer().write(data, output, fmt.name, options)
+        fmt.family.writer(data, output, fmt.name, options)
     except OSError as e:
         raise OutputError(f"{output}: cannot write: {e.strerror or e}") from None
     data.complete()

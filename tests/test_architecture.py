@@ -110,7 +110,7 @@ def test_the_format_registry_is_the_one_table():
         param = next(p for p in cli.main.commands[choice_cmd].params if p.name == "fmt")
         assert list(param.type.choices) == list(FORMATS)
     for fmt in FORMATS.values():
-        assert callable(fmt.family.writer().write) and callable(fmt.family.reader().read_tracks)
+        assert callable(fmt.family.writer) and callable(fmt.family.reader)
 
 
 def test_option_defaults_come_from_the_dataclasses():

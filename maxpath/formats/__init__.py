@@ -1,22 +1,28 @@
-"""Baked-file formats, one package each, registered here by extension.
+"""Baked-file formats, one family each, registered here by extension.
 
 Each family (``usd``, ``gltf``) is a package whose ``__init__`` declares a
-:class:`~maxpath.formats.base.Family` (light: no numpy, no pxr) and whose modules write
-(``write``), read back (``read``) and put the motion onto the user's own asset (``over``,
-``onto``). ``bake``, ``batch``, ``diff``, ``verify`` and the command line's ``--format`` choices
-all read this one table. A new format is a new package and one line in ``FAMILIES``.
+:class:`~maxpath.formats.base.Family` (light: no numpy, no pxr): its extensions, its options,
+its basis rule, what it provides (a writer; optionally a reader, a chunk writer, an asset mode)
+and its capabilities. ``bake``, ``batch``, ``diff``, ``verify`` and the command line's
+``--format`` choices all read this one table. A family of the package is one entry in
+``BUILTIN``; a family from elsewhere (a library caller's, a test's) is given to :func:`register`.
 """
 from __future__ import annotations
 
 import os
 from dataclasses import fields
-from typing import Dict, Iterable, Optional, Set
+from typing import TYPE_CHECKING, Any, Dict, Iterable, Optional, Set
 
 from ..errors import UsageError
 from . import gltf, usd
-from .base import AssetMode, Family
+from .base import AssetMode, Capabilities, Family, Provides
 
-FAMILIES: Dict[str, Family] = {f.name: f for f in (usd.FAMILY, gltf.FAMILY)}
+if TYPE_CHECKING:
+    from .protocols import Reader
+
+BUILTIN = (usd.FAMILY, gltf.FAMILY)
+
+FAMILIES: Dict[str, Family] = {}
 
 
 class Format:
@@ -28,15 +34,44 @@ class Format:
         self.family = family
         self.description = description
 
-    def writer(self):
-        return self.family.writer()
 
-
-FORMATS: Dict[str, Format] = {ext: Format(ext, fam, desc) for fam in FAMILIES.values()
-                              for ext, desc in fam.formats}
+FORMATS: Dict[str, Format] = {}
 
 # read-only extensions (files other tools wrote) and the family that reads them
-READ_ONLY = {"usd": usd.FAMILY}
+READ_ONLY: Dict[str, Family] = {}
+
+
+def register(family: Family) -> None:
+    """Add a family: its extensions become outputs of ``bake`` and ``batch`` (the command line's
+    ``--format`` choices are those registered when it starts). An extension or a name taken
+    already is refused (ValueError)."""
+    taken = [ext for ext, _ in family.formats if ext in FORMATS or ext in READ_ONLY]
+    taken += [ext for ext in family.provides.reads if ext in FORMATS or ext in READ_ONLY]
+    if family.name in FAMILIES or taken:
+        raise ValueError(f"format family {family.name!r}: "
+                         + (f"extension {taken[0]!r} is taken" if taken else "the name is taken"))
+    mode = family.asset_mode
+    if mode is not None and any(f.asset_mode is not None and f.asset_mode.name == mode.name
+                                for f in FAMILIES.values()):
+        raise ValueError(f"format family {family.name!r}: asset mode {mode.name!r} is taken")
+    FAMILIES[family.name] = family
+    for ext, description in family.formats:
+        FORMATS[ext] = Format(ext, family, description)
+    for ext in family.provides.reads:
+        READ_ONLY[ext] = family
+
+
+def unregister(name: str) -> None:
+    """Remove the family called ``name`` and its extensions (a test's family, after the test)."""
+    family = FAMILIES.pop(name)
+    for ext in [e for e, f in FORMATS.items() if f.family is family]:
+        del FORMATS[ext]
+    for ext in [e for e, f in READ_ONLY.items() if f is family]:
+        del READ_ONLY[ext]
+
+
+for _family in BUILTIN:
+    register(_family)
 
 
 def format_for(path: str, override: Optional[str] = None) -> Format:
@@ -56,18 +91,22 @@ def format_for(path: str, override: Optional[str] = None) -> Format:
     return FORMATS[ext]
 
 
-def reader_for(path: str):
-    """The module that reads a baked file back (``read_tracks``), or None for a scene file."""
+def reader_for(path: str) -> Optional[Reader]:
+    """What reads a baked file back, by its extension; None for a scene file. A format its
+    family only writes (a write-only format is normal) is refused in one line."""
     ext = os.path.splitext(path)[1].lstrip(".").lower()
     if ext in FORMATS:
-        return FORMATS[ext].family.reader()
+        family = FORMATS[ext].family
+        if family.reader is None:
+            raise UsageError(f"{path}: maxpath writes {family.title} but does not read them back")
+        return family.reader
     if ext in READ_ONLY:
-        return READ_ONLY[ext].reader()
+        return READ_ONLY[ext].reader
     return None
 
 
 def asset_mode(name: str) -> AssetMode:
-    """The family and asset mode called ``name`` ("over", "onto")."""
+    """The asset mode called ``name`` ("over", "onto")."""
     for fam in FAMILIES.values():
         if fam.asset_mode is not None and fam.asset_mode.name == name:
             return fam.asset_mode
@@ -80,21 +119,21 @@ def family_of_mode(mode: AssetMode) -> Family:
 
 # --- the options contract: every option applies to the output and mode, or is refused ---------
 
-def _flag(instance, name: str) -> str:
+def _flag(instance: Any, name: str) -> str:
     """The flag as the user wrote it: ``--no-embed`` for embed=False."""
     for f in fields(instance):
         if f.name == name:
-            flags = f.metadata.get("cli", f"--{name.replace('_', '-')}").split("/")
+            flags = str(f.metadata.get("cli", f"--{name.replace('_', '-')}")).split("/")
             value = getattr(instance, name)
             return flags[1] if len(flags) == 2 and value is False else flags[0]
     return f"--{name.replace('_', '-')}"
 
 
-def _changed(instance) -> Set[str]:
+def _changed(instance: Any) -> Set[str]:
     return {f.name for f in fields(instance) if getattr(instance, f.name) != f.default}
 
 
-def check_options(fmt: Format, options, mode: Optional[AssetMode] = None,
+def check_options(fmt: Format, options: Any, mode: Optional[AssetMode] = None,
                   given: Optional[Iterable[str]] = None) -> None:
     """Refuse (one line, :class:`UsageError`) any option that does not apply to this output and
     mode. ``given``: the option fields the user named (the command line knows); without it, the
@@ -104,13 +143,14 @@ def check_options(fmt: Format, options, mode: Optional[AssetMode] = None,
     for fam in FAMILIES.values():
         opts = options.for_format(fam.options)
         named = _changed(opts) if given_set is None else {f.name for f in fields(opts)} & given_set
+        only_for = fam.capabilities(options).only_for
         if fam is fmt.family:
             accepted = set(mode.accepts) if mode else {f.name for f in fields(opts)}
-            accepted -= {k for k, exts in fam.only_for if fmt.name not in exts}
+            accepted -= {k for k, exts in only_for if fmt.name not in exts}
         else:
             accepted = set()
         for name in sorted(named - accepted):
-            exts = dict(fam.only_for).get(name)
+            exts = dict(only_for).get(name)
             if fam is not fmt.family or (not mode and not exts):
                 where = fam.title
             elif exts and fmt.name not in exts:
@@ -134,5 +174,6 @@ def check_options(fmt: Format, options, mode: Optional[AssetMode] = None,
             raise UsageError(problem)
 
 
-__all__ = ["AssetMode", "Family", "FAMILIES", "Format", "FORMATS", "READ_ONLY", "format_for",
-           "reader_for", "asset_mode", "family_of_mode", "check_options"]
+__all__ = ["AssetMode", "Capabilities", "Family", "FAMILIES", "Format", "FORMATS", "Provides", "READ_ONLY",
+           "format_for", "reader_for", "asset_mode", "family_of_mode", "check_options", "register",
+           "unregister"]

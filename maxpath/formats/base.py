@@ -1,11 +1,24 @@
-"""What a format family declares (one light package per family: ``maxpath.formats.usd``,
-``maxpath.formats.gltf``): its extensions, its writer's typed options and which options apply,
-its basis rule, whether it streams, what it cannot hold, and where its writer, reader and asset
-mode live. Nothing here imports numpy or pxr: the command line reads these declarations."""
+"""What a format family declares, typed (one light package per family: ``maxpath.formats.usd``,
+``maxpath.formats.gltf``, or a family registered from outside with :func:`maxpath.formats.register`).
+
+A family states its extensions, its writer's typed options, its basis rule (output.md: top
+section), what it provides (:class:`Provides`: a writer, and optionally a reader, a chunk
+writer and an :class:`AssetMode`) and what it can hold (:class:`Capabilities`, which may depend
+on the bake's options). Every callable is typed by a ``Protocol`` of
+:mod:`maxpath.formats.protocols`; none is found by name. Reading is optional: a write-only format (an HTML
+page, say) declares a writer and nothing else.
+
+Nothing here imports numpy or pxr at run time: the command line reads these declarations when
+it starts, so a family's callables import their modules when called (``# lazy``).
+"""
 from __future__ import annotations
 
-import importlib
-from typing import Callable, Optional, Tuple
+from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence, Tuple, Union
+
+if TYPE_CHECKING:  # types only: this module stays light
+    from ..convert import OutputBasis
+    from ..options import BakeOptions
+    from .protocols import Asset, ChunkWriter, Reader, Writer
 
 # Plain classes, not dataclasses: these are built when the command line starts, and a
 # dataclass costs a compile of its generated methods (maxpath --help stays as fast as it was).
@@ -18,64 +31,102 @@ class ChunksDisagree(Exception):
 
 class AssetMode:
     """The motion onto the user's own file of the family (output.md: override and onto modes)."""
-    __slots__ = ("name", "options", "accepts", "module", "writes", "contradictions")
+    __slots__ = ("name", "options", "accepts", "open", "writes", "contradictions")
 
-    def __init__(self, name: str, options: type, accepts: Tuple[str, ...], module: str, writes: str,
-                 contradictions: Optional[Callable] = None):
+    def __init__(self, name: str, options: type, accepts: Tuple[str, ...], open: Callable[[str], Asset[Any]],
+                 writes: str, contradictions: Optional[Callable[[str, Any], Optional[str]]] = None):
         self.name = name            # "over" or "onto": the command line's --over / --onto
         self.options = options      # its typed options
         self.accepts = accepts      # the family writer's options (field names) that apply here too
-        self.module = module        # the module with ``open_asset(path)`` and ``write_asset(...)``
+        self.open = open            # path -> the opened Asset (its errors: MaxpathError)
         self.writes = writes        # what it writes, for messages: "a USD layer (.usda, ...)"
         # (extension, its options) -> a message when a value cannot go with that output
         self.contradictions = contradictions
 
-    def load(self):
-        return importlib.import_module(self.module)
+
+class Provides:
+    """What a family provides: a writer always; a reader (a write-only format has none), a chunk
+    writer, an asset mode and the files written beside the target when it has them."""
+    __slots__ = ("writer", "reader", "reads", "chunk_writer", "asset_mode", "side_files")
+
+    def __init__(self, writer: Writer, reader: Optional[Reader] = None, reads: Tuple[str, ...] = (),
+                 chunk_writer: Optional[ChunkWriter] = None, asset_mode: Optional[AssetMode] = None,
+                 side_files: Optional[Callable[[str, str, BakeOptions], Sequence[str]]] = None):
+        self.writer = writer
+        self.reader = reader
+        self.reads = reads                # extensions it reads but never writes (USD's .usd)
+        self.chunk_writer = chunk_writer  # with Capabilities.chunking
+        self.asset_mode = asset_mode
+        self.side_files = side_files      # (target, ext, options) -> the other files written
 
 
-class Family:
-    """One format family: USD or glTF."""
-    __slots__ = ("name", "formats", "options", "title", "basis", "streams", "sheared_local",
-                 "asset_mode", "only_for", "_side_files", "_chunking")
+class Capabilities:
+    """What a family's writer can hold and how it takes a bake, for one bake's options."""
+    __slots__ = ("streams", "sheared_local", "chunking", "only_for")
 
-    def __init__(self, name: str, formats: Tuple[Tuple[str, str], ...], options: type, title: str,
-                 basis: Callable, streams: bool, sheared_local: str,
-                 asset_mode: Optional[AssetMode] = None,
-                 only_for: Tuple[Tuple[str, Tuple[str, ...]], ...] = (),
-                 side_files: Optional[Callable] = None, chunking: Optional[Callable] = None):
-        self.name = name                    # "usd": the package maxpath.formats.usd
-        self.formats = formats              # (extension, description)
-        self.options = options              # the writer's typed options (a frozen dataclass)
-        self.title = title                  # "USD outputs (.usda, .usdc, .usdz)", for messages
-        self.basis = basis                  # (options, meters_per_unit) -> (OutputBasis, output mpu)
+    def __init__(self, streams: bool = False, sheared_local: str = "top-level",
+                 chunking: Optional[Callable[[BakeOptions, int, int], Optional[int]]] = None,
+                 only_for: Tuple[Tuple[str, Tuple[str, ...]], ...] = ()):
+        if sheared_local not in ("matrix", "top-level"):
+            raise ValueError(f"Capabilities.sheared_local: 'matrix' or 'top-level', not {sheared_local!r}")
         self.streams = streams              # the writer authors nodes as they come (BakeData.stream)
         self.sheared_local = sheared_local  # "matrix": one matrix op; "top-level": moved under
         #                                     World with its world transform (semantics 10)
-        self.asset_mode = asset_mode
+        self.chunking = chunking            # (options, nodes, frames) -> frames per chunk, or None
         self.only_for = only_for            # option field -> the extensions it applies to
-        self._side_files = side_files       # (target, fmt, options) -> the other files written
-        self._chunking = chunking           # (options, nodes, frames) -> frames per chunk, or None
-        #                                     its writer: maxpath.formats.<name>.clips.write_chunks
 
-    def chunk_frames(self, options, nodes: int, frames: int) -> Optional[int]:
-        """Frames per chunk when the writer takes the bake in chunks of frames (its module's
-        ``write_chunks``), or None for one piece."""
-        return self._chunking(options, nodes, frames) if self._chunking else None
 
-    def written_files(self, target: str, fmt: str, options) -> Tuple[str, ...]:
+WRITE_ONLY = Capabilities()  # the default: a writer that takes the nodes whole, no sheared local
+
+
+class Family:
+    """One format family: its extensions ((extension, description) pairs), its writer's options
+    (a frozen dataclass), its title for messages, its basis rule (``basis(its options,
+    meters_per_unit) -> (OutputBasis, meters per output unit)``), what it provides, and its
+    capabilities: one :class:`Capabilities`, or a function of the bake's options."""
+    __slots__ = ("name", "formats", "options", "title", "basis", "provides", "_capabilities")
+
+    def __init__(self, name: str, title: str, formats: Tuple[Tuple[str, str], ...], options: type,
+                 basis: Callable[[Any, float], Tuple[OutputBasis, float]], provides: Provides,
+                 capabilities: Union[Capabilities, Callable[[BakeOptions], Capabilities]] = WRITE_ONLY):
+        if provides.chunk_writer is not None and not callable(capabilities) and capabilities.chunking is None:
+            raise ValueError(f"family {name!r}: a chunk writer without Capabilities.chunking")
+        self.name = name                    # "usd"
+        self.formats = formats
+        self.options = options
+        self.title = title                  # "USD outputs (.usda, .usdc, .usdz)", for messages
+        self.basis = basis
+        self.provides = provides
+        self._capabilities = capabilities
+
+    def capabilities(self, options: BakeOptions) -> Capabilities:
+        """What the writer can hold and how it takes this bake (its options decide, for a family
+        that declares a function)."""
+        c = self._capabilities
+        return c if isinstance(c, Capabilities) else c(options)
+
+    @property
+    def writer(self) -> Writer:
+        return self.provides.writer
+
+    @property
+    def reader(self) -> Optional[Reader]:
+        return self.provides.reader
+
+    @property
+    def asset_mode(self) -> Optional[AssetMode]:
+        return self.provides.asset_mode
+
+    def chunk_frames(self, options: BakeOptions, nodes: int, frames: int) -> Optional[int]:
+        """Frames per chunk when the writer takes this bake of ``nodes`` x ``frames`` in chunks
+        of frames (its chunk writer), or None for one piece."""
+        chunking = self.capabilities(options).chunking
+        if chunking is None or self.provides.chunk_writer is None:
+            return None
+        return chunking(options, nodes, frames)
+
+    def written_files(self, target: str, ext: str, options: BakeOptions) -> Tuple[str, ...]:
         """Every file a bake to ``target`` writes: the target, and any side file (a .gltf's
         .bin), so that none of them can land on an input."""
-        return (target,) + (tuple(self._side_files(target, fmt, options)) if self._side_files else ())
-
-    def writer(self):
-        """The module with ``write(data, target, fmt, options)``."""
-        return importlib.import_module(f"maxpath.formats.{self.name}.write")
-
-    def chunk_writer(self):
-        """The module with ``write_chunks(chunks, target, fmt, options, frames)``."""
-        return importlib.import_module(f"maxpath.formats.{self.name}.clips")
-
-    def reader(self):
-        """The module with ``read_tracks(path, frames)``."""
-        return importlib.import_module(f"maxpath.formats.{self.name}.read")
+        side = self.provides.side_files
+        return (target,) + (tuple(side(target, ext, options)) if side is not None else ())

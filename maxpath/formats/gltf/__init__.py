@@ -1,62 +1,50 @@
-"""glTF 2.0 (.gltf, .glb): the family's declaration and its writer's options (light: the
-writer, reader and onto-mode modules import numpy)."""
+"""glTF 2.0 (.gltf, .glb): the family's declaration (formats.base), light: its writer, reader and
+asset mode import numpy when they are called. Its options and the rules that follow from them
+are in ``.options`` (re-exported here)."""
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
-from ...options import opt
-from ..base import AssetMode, Family
+from ..base import AssetMode, Capabilities, Family, Provides
+from .options import GltfOptions, OntoOptions, basis, side_bin, side_files
 
+if TYPE_CHECKING:  # types only: this module stays light
+    import numpy as np
 
-@dataclass(frozen=True)
-class GltfOptions:
-    """glTF writer (.gltf, .glb)."""
-    markers: bool = opt(False, "glTF: an axis tripod on each object.", cli="--markers")
-    embed: bool = opt(True, ".gltf: embed buffers (or write a side .bin).", cli="--embed/--no-embed")
-    local_axes: str = opt("convert", "glTF: turn non-camera nodes' local axes to Y up "
-                          "(convert, as glTF exporters do) or keep 3ds Max's.",
-                          cli="--local-axes", choices=("convert", "keep"))
+    from ...bakedata import BakeData
+    from ...options import BakeOptions
+    from ...tracks import TrackSet
+    from .onto import GltfModel
 
 
-@dataclass(frozen=True)
-class OntoOptions:
-    """Onto mode (--onto): the motion added to a copy of the user's glTF model."""
-    animation: Optional[str] = opt(None, "--onto: the model's clip the motion joins (default: its "
-                                   "first clip, which Blender and most viewers play; a name the "
-                                   "model does not have makes a new clip, placed first).",
-                                   cli="--animation", metavar="NAME")
+# what the family provides (formats.base): each imports its module when called (numpy)
+
+def write_output(data: BakeData, target: str, ext: str, options: BakeOptions) -> None:
+    from .write import write  # lazy: numpy
+    write(data, target, ext, options)
 
 
-def basis(options: GltfOptions, meters_per_unit: float):
-    """glTF is Y up in meters, with non-camera local axes converted unless ``--local-axes
-    keep`` (output.md): (basis, meters per output unit)."""
-    from ...convert import OutputBasis  # numpy: off the command line's start-up path
-    return OutputBasis("y", options.local_axes == "convert", meters_per_unit), 1.0
+def read_back(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
+    from .read import read_tracks  # lazy: numpy
+    return read_tracks(path, frames)
 
 
-def side_bin(target: str) -> str:
-    """Where a .gltf without embedded buffers puts them: ``name.bin`` beside ``name.gltf``."""
-    import os
-    return os.path.splitext(target)[0] + ".bin"
-
-
-def side_files(target: str, fmt: str, options) -> tuple:
-    """The files a bake writes beside ``target`` (Family.written_files)."""
-    return () if fmt != "gltf" or options.for_format(GltfOptions).embed else (side_bin(target),)
+def open_asset(path: str) -> GltfModel:
+    from .onto import GltfModel  # lazy: numpy
+    return GltfModel(path)
 
 
 FAMILY = Family(
     name="gltf",
+    title="glTF outputs (.gltf, .glb)",
     formats=(("gltf", "glTF 2.0 JSON (embedded or side .bin)"), ("glb", "glTF 2.0 binary")),
     options=GltfOptions,
-    title="glTF outputs (.gltf, .glb)",
     basis=basis,
-    streams=False,
-    sheared_local="top-level",
-    only_for=(("embed", ("gltf",)),),
-    side_files=side_files,
-    asset_mode=AssetMode("onto", OntoOptions, accepts=("local_axes", "embed"),
-                         module="maxpath.formats.gltf.onto",
-                         writes="a glTF model (.glb or .gltf)"),
+    provides=Provides(
+        writer=write_output, reader=read_back, side_files=side_files,
+        asset_mode=AssetMode("onto", OntoOptions, accepts=("local_axes", "embed"), open=open_asset,
+                             writes="a glTF model (.glb or .gltf)")),
+    capabilities=Capabilities(streams=False, sheared_local="top-level", only_for=(("embed", ("gltf",)),)),
 )
+
+__all__ = ["GltfOptions", "OntoOptions", "basis", "side_bin", "side_files", "FAMILY"]

@@ -170,12 +170,8 @@ def glb_parts(doc: dict, blob: bytes) -> List[bytes]:
     return out
 
 
-
 def data_uri(data: bytes, media: str = "application/octet-stream") -> str:
     return f"data:{media};base64," + base64.b64encode(data).decode()
-
-
-from . import side_bin  # noqa: E402,F401  (the name is the family's: it checks it before a bake)
 
 
 def save(doc: dict, blob: bytes, target: str, fmt: str, side: Optional[str] = None) -> None:

@@ -19,18 +19,24 @@ import contextlib
 import copy
 import mimetypes
 import os
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 
-from ...bakedata import BakedNode
+from ...bakedata import BakeData, BakedNode, scene_record
 from ...diagnostics import Diagnostic
 from ...errors import MaxpathError, OutputError
 from ...matching import Candidate
 from ...rotations import quaternions_to_rows
-from . import GltfOptions, OntoOptions
+from ..protocols import Asset
+from .options import GltfOptions, OntoOptions
 from .animation import BinaryBuilder, add_animation, rest_pose, uses_pointer
-from .container import GltfFile, data_uri, load, save, side_bin
+from .container import GltfFile, data_uri, load, save
+from .options import side_bin
+
+if TYPE_CHECKING:
+    from ...convert import OutputBasis
+    from ...options import BakeOptions
 
 TRS = ("translation", "rotation", "scale")
 IMAGE_TYPES = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".webp": "image/webp",
@@ -49,12 +55,14 @@ def _node_matrix(node: dict) -> np.ndarray:
     return m
 
 
-class GltfModel:
-    """The user's model, read-only, and what onto mode needs from it."""
+class GltfModel(Asset[int]):
+    """The user's model, read-only, and what onto mode needs from it (its nodes are named by
+    index)."""
     match_field = "gltf_node"  # the scene's own field naming a node's glTF node
 
     def __init__(self, path: str):
         self.path = path
+        self.diagnostics: List[Diagnostic] = []
         if not os.path.isfile(path):
             raise MaxpathError(f"{path}: --onto: no such file")
         if os.path.splitext(path)[1].lower() not in (".gltf", ".glb"):
@@ -96,7 +104,7 @@ class GltfModel:
         name = node.get("name")
         return Candidate(str(i), self.label(i), (name,) if name else (), problem)
 
-    def files(self) -> set:
+    def files(self) -> Set[str]:
         """The model and every buffer and image file it refers to."""
         return _files_of(self)
 
@@ -118,7 +126,7 @@ class GltfModel:
     def candidates(self) -> List[Candidate]:
         return [self._candidate(i) for i in range(len(self.nodes))]
 
-    def lookup(self, text) -> Optional[Candidate]:
+    def lookup(self, text: Any) -> Optional[Candidate]:
         """A node by name, or by index: an integer (a scene's gltf_node, a --map value), or a
         string of digits that no node is called (XML)."""
         if isinstance(text, int):
@@ -131,8 +139,7 @@ class GltfModel:
                                f"({', '.join(self.label(i) for i in found)}): rename them in the model")
         return self._candidate(found[0]) if found else None
 
-    @staticmethod
-    def normalize(name: str) -> str:
+    def normalize(self, name: str) -> str:
         return name
 
     def parent_world(self, index: int) -> np.ndarray:
@@ -144,14 +151,12 @@ class GltfModel:
             p = self.parents.get(p)
         return m
 
-    @staticmethod
-    def key(candidate: Candidate) -> int:
+    def key(self, candidate: Candidate) -> int:
         return int(candidate.key)  # the node index
 
-    @staticmethod
-    def basis(meters_per_unit: float, options):
+    def basis(self, meters_per_unit: float, options: BakeOptions) -> OutputBasis:
         """glTF's: Y up in meters, local axes as ``--local-axes`` says (output.md)."""
-        from . import basis
+        from .options import basis
         return basis(options.for_format(GltfOptions), meters_per_unit)[0]
 
     def parent_of(self, index: int) -> Optional[int]:
@@ -166,7 +171,7 @@ class GltfModel:
             i = self.parents.get(i)
         return np.broadcast_to(m, (len(frames), 4, 4))
 
-    def moving_ancestor(self, index: int, matched) -> Optional[str]:
+    def moving_ancestor(self, index: int, matched: Any) -> Optional[str]:
         """Why a matched node cannot take the motion: an ancestor the model animates, below the
         nearest ancestor maxpath animates itself (onto mode needs the rest transforms there)."""
         p = self.parents.get(index)
@@ -195,9 +200,9 @@ class GltfModel:
             out.append(f"{self.label(i)}: {what}")
         return out
 
-
-def open_asset(path: str) -> GltfModel:
-    return GltfModel(path)
+    def write(self, keys: Sequence[int], data: BakeData, target: str, ext: str, options: BakeOptions,
+              dry_run: bool = False) -> List[str]:
+        return write_asset(self, keys, data, target, ext, options, dry_run)
 
 
 def _drop_channels(doc: dict, nodes: Sequence[int], warnings: List[Diagnostic], label) -> List[int]:
@@ -292,13 +297,14 @@ def _set_pose(doc: dict, index: int, node: BakedNode, warnings: List[Diagnostic]
                                        "node's transform is written", node.name))
 
 
-def write_asset(asset: GltfModel, nodes: Sequence[Tuple[int, BakedNode]], frames: np.ndarray,
-                fps: float, target: str, fmt: str, warnings: List[Diagnostic], options,
-                source: Optional[str] = None, dry_run: bool = False,
-                scene: Optional[dict] = None) -> List[str]:
-    """Add the motion to a copy of the model and write it atomically as .glb or .gltf; return
-    what it changes, node by node. ``dry_run`` builds the whole output (every buffer and image
-    read) and writes nothing."""
+def write_asset(asset: GltfModel, keys: Sequence[int], data: BakeData, target: str, ext: str,
+                options: BakeOptions, dry_run: bool = False) -> List[str]:
+    """Add the motion of ``data`` (``data.nodes[i]`` onto the node ``keys[i]``) to a copy of the
+    model and write it atomically as .glb or .gltf; return what it changes, node by node.
+    ``dry_run`` builds the whole output (every buffer and image read) and writes nothing."""
+    nodes = list(zip(keys, data.nodes, strict=True))
+    frames, fps, warnings, fmt = data.frames, data.fps, data.warnings, ext
+    scene = scene_record(data.scene_frames, data.scene_fps)
     clip = options.for_format(OntoOptions).animation
     embed = options.for_format(GltfOptions).embed
     doc = copy.deepcopy(asset.file.doc)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import struct
+from typing import Optional
 
 import numpy as np
 
@@ -62,7 +63,7 @@ def _accessor(doc, buffers, i):
     return values
 
 
-def read_tracks(path: str, frames=None):
+def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
     """A glTF's nodes as tracks in 3ds Max's basis (Z up), in meters.
 
     Node transforms are composed with their parents' (as a player does), at the animation's

@@ -13,10 +13,11 @@ import numpy as np
 
 from ... import __version__
 from ...bakedata import BakeData, scene_record
-from . import GltfOptions
+from .options import GltfOptions
 from .animation import (ARRAY_BUFFER, BinaryBuilder, add_animation, rest_pose, sampling_record,
                         uses_pointer)
-from .container import save, side_bin
+from .container import save
+from .options import side_bin
 
 LINES, LINE_STRIP = 1, 3
 

@@ -29,7 +29,7 @@ from pxr import Sdf, Tf, Vt
 from ...bakedata import BakeData, BakedNode
 from ...errors import OutputError
 from ..base import ChunksDisagree
-from . import MANIFEST, UsdOptions, clips_folder, is_clips_folder
+from .options import MANIFEST, UsdOptions, clips_folder, is_clips_folder
 from ...atomic import atomic_outputs
 from .diagnostics import tf_detail
 from .package import create_package

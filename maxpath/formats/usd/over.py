@@ -11,7 +11,7 @@ import math
 import os
 import shutil
 import tempfile
-from typing import List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, List, NamedTuple, Optional, Sequence, Set, Tuple
 
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
@@ -20,15 +20,20 @@ from ... import __version__
 from ...atomic import atomic_outputs
 from .package import create_package
 from ...timeline import tidy_times
-from ...bakedata import BakedNode
+from ...bakedata import BakeData, BakedNode, scene_record
 from ...diagnostics import Diagnostic
 from ...errors import MaxpathError, OutputError
 from ...matching import Candidate
-from . import OverOptions
+from .options import OverOptions
+from ..protocols import Asset
 from .diagnostics import captured
 from .diagnostics import tf_detail
 from .stage import open_stage
 from .write import attr_spec, author_samples, author_xform, prim_name
+
+if TYPE_CHECKING:
+    from ...convert import OutputBasis
+    from ...options import BakeOptions
 
 SUFFIX = "maxpath"
 USD_EXTENSIONS = (".usd", ".usda", ".usdc", ".usdz")
@@ -44,8 +49,9 @@ def _prototype(instance) -> str:
     return text
 
 
-class UsdAsset:
-    """The user's stage, opened read-only, and what override mode needs from it."""
+class UsdAsset(Asset[str]):
+    """The user's stage, opened read-only, and what override mode needs from it (its nodes are
+    named by prim path)."""
     match_field = "prim_path"  # the scene's own field naming a node's prim
 
     def __init__(self, path: str):
@@ -100,7 +106,7 @@ class UsdAsset:
                     return str(inst.GetPath())
         return None
 
-    def files(self) -> set:
+    def files(self) -> Set[str]:
         """Every file the stage uses (layers, sublayers, references, payloads, assets such as
         textures: ``UsdUtils.ComputeAllDependencies``), the asset itself included."""
         with captured(self.diagnostics, self.path):
@@ -123,21 +129,19 @@ class UsdAsset:
         nodes = [c for c in found if not self.stage.GetPrimAtPath(c.key).IsA(UsdGeom.Gprim)]
         return nodes if len(nodes) == 1 else found
 
-    def lookup(self, text) -> Optional[Candidate]:
+    def lookup(self, text: Any) -> Optional[Candidate]:
         if not isinstance(text, str) or not Sdf.Path.IsValidPathString(text) or not text.startswith("/"):
             return None
         prim = self.stage.GetPrimAtPath(text)
         return self._candidate(prim) if prim and prim.IsValid() else None
 
-    @staticmethod
-    def normalize(name: str) -> str:
+    def normalize(self, name: str) -> str:
         return prim_name(name)
 
-    @staticmethod
-    def key(candidate: Candidate) -> str:
+    def key(self, candidate: Candidate) -> str:
         return candidate.key  # the prim path
 
-    def basis(self, meters_per_unit: float, options):
+    def basis(self, meters_per_unit: float, options: BakeOptions) -> OutputBasis:
         """The asset's up axis and units (output.md: the composed world is maxpath's evaluation
         in the asset's basis); local axes stay 3ds Max's, as in a plain USD bake."""
         from ...convert import OutputBasis
@@ -204,9 +208,13 @@ class UsdAsset:
                                "expected a positive number")
         return float(aperture)
 
-    def _ops(self, path):
+    def _ops(self, path: str) -> str:
         ops = UsdGeom.Xformable(self.stage.GetPrimAtPath(path)).GetXformOpOrderAttr().Get()
         return "[" + ", ".join(ops or []) + "]"
+
+    def write(self, keys: Sequence[str], data: BakeData, target: str, ext: str, options: BakeOptions,
+              dry_run: bool = False) -> List[str]:
+        return write_asset(self, keys, data, target, ext, options, dry_run)
 
 
 def _skinned(prim) -> bool:
@@ -221,37 +229,49 @@ def _skinned(prim) -> bool:
     return bool(indices and indices.HasAuthoredValue())
 
 
-def open_asset(path: str) -> UsdAsset:
-    return UsdAsset(path)
+class _Layer(NamedTuple):
+    """What an override layer holds, beside its prims: the asset, the motion (prim path, node),
+    its time codes, where the layer's relative paths start, whether it lists the asset as its
+    sublayer, the scene file it came from, and the warnings list to add to."""
+    asset: UsdAsset
+    nodes: Sequence[Tuple[str, BakedNode]]
+    codes: List[float]
+    relative_to: str
+    include: bool
+    source: Optional[str]
+    warnings: List[Diagnostic]
 
 
-def write_asset(asset: UsdAsset, nodes: Sequence[Tuple[str, BakedNode]], frames: np.ndarray, fps: float,
-                target: str, fmt: str, warnings: List[str], options, source: Optional[str] = None,
-                dry_run: bool = False, scene: Optional[dict] = None) -> List[str]:
-    """Write the override layer atomically (temporary file beside the target, then rename);
-    return what it sets, prim by prim. ``dry_run`` builds the layer in memory only.
+def write_asset(asset: UsdAsset, keys: Sequence[str], data: BakeData, target: str, ext: str,
+                options: BakeOptions, dry_run: bool = False) -> List[str]:
+    """Write the override layer of ``data`` (``data.nodes[i]`` onto the prim ``keys[i]``)
+    atomically (temporary file beside the target, then rename); return what it sets, prim by
+    prim. ``dry_run`` builds the layer in memory only.
 
     A ``.usdz`` target is a package of the layer with the asset inside it (``UsdUtils``), which a
     package needs since it cannot refer to files beside it.
     """
     include = options.for_format(OverOptions).include
-    codes = [float(t) for t in asset.time_codes(frames, fps)]
+    nodes = list(zip(keys, data.nodes, strict=True))
+    codes = [float(t) for t in asset.time_codes(data.frames, data.fps)]
+    scene = scene_record(data.scene_frames, data.scene_fps)
     record = {"prims": {p: n.name for p, n in nodes},
               "sampling": dict({"first": codes[0], "step": codes[1] - codes[0] if len(codes) > 1 else 1.0,
                                 "count": len(codes)}, **({"scene": scene} if scene else {}))}
     asset.record = record
+    layer = _Layer(asset, nodes, codes, target, include, data.source_file, data.warnings)
     if dry_run:
-        layer = Sdf.Layer.CreateAnonymous(".usda")
-        _build(layer, asset, nodes, codes, target, include, source, warnings)
-        return _authored(layer, [p for p, _ in nodes], asset)
+        anonymous = Sdf.Layer.CreateAnonymous(".usda")
+        _build(anonymous, layer)
+        return _authored(anonymous, [p for p, _ in nodes], asset)
     with atomic_outputs(target) as (tmp,):
-        if fmt != "usdz":
-            _save(tmp, asset, nodes, codes, target, target, include, source, warnings)
+        if ext != "usdz":
+            _save(tmp, target, layer)
             return []
         workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
         try:
             inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
-            _save(inner, asset, nodes, codes, inner, target, True, source, warnings)
+            _save(inner, target, layer._replace(relative_to=inner, include=True))
             create_package(inner, tmp, target)
         finally:
             shutil.rmtree(workdir, ignore_errors=True)
@@ -268,19 +288,20 @@ def _authored(layer, paths: Sequence[str], asset: UsdAsset) -> List[str]:
     return out
 
 
-def _save(path, asset, nodes, codes, relative_to, target, include, source, warnings):
+def _save(path: str, target: str, what: _Layer) -> None:
     try:
         layer = Sdf.Layer.CreateNew(path)
         if layer is None:
             raise OutputError(f"{target}: USD cannot create the file")
-        _build(layer, asset, nodes, codes, relative_to, include, source, warnings)
+        _build(layer, what)
         if not layer.Save():
             raise OutputError(f"{target}: USD could not save the file")
     except Tf.ErrorException as e:
         raise OutputError(f"{target}: USD could not write the file: {tf_detail(e, path, target)}") from None
 
 
-def _build(layer, asset, nodes, codes, target, include, source, warnings):
+def _build(layer: Any, what: _Layer) -> None:
+    asset, nodes, codes, warnings = what.asset, what.nodes, what.codes, what.warnings
     root = asset.stage.GetRootLayer()
     for key in ("upAxis", "metersPerUnit", "timeCodesPerSecond", "framesPerSecond", "defaultPrim"):
         if root.pseudoRoot.HasInfo(key):
@@ -291,14 +312,14 @@ def _build(layer, asset, nodes, codes, target, include, source, warnings):
     if root.HasEndTimeCode():
         end = max(end, root.endTimeCode)
     layer.startTimeCode, layer.endTimeCode = start, end
-    src = os.path.basename(source) if source else "scene"
+    src = os.path.basename(what.source) if what.source else "scene"
     layer.documentation = f"maxpath {__version__}: motion from {src} over {os.path.basename(asset.path)}"
     # which prims maxpath wrote (and for which 3ds Max nodes), and at which instants: diff
     # compares the scene with this layer on those prims only, in the scene's frames
     layer.customLayerData = {"maxpath": {"version": __version__, "source": src, "mode": "over",
                                          "asset": os.path.basename(asset.path), **asset.record}}
-    if include:
-        rel = os.path.relpath(os.path.abspath(asset.path), os.path.dirname(os.path.abspath(target)))
+    if what.include:
+        rel = os.path.relpath(os.path.abspath(asset.path), os.path.dirname(os.path.abspath(what.relative_to)))
         layer.subLayerPaths.append(rel.replace(os.sep, "/"))
     with Sdf.ChangeBlock():
         for path, node in nodes:

@@ -1,6 +1,7 @@
 """USD files read back as tracks (``maxpath diff``, the tests): composed by pxr as any client."""
 from __future__ import annotations
 
+from typing import Optional
 
 import numpy as np
 from pxr import Sdf, Usd, UsdGeom
@@ -17,7 +18,7 @@ def _cache(caches: dict, t: float):
     return caches[t]
 
 
-def read_tracks(path: str, frames=None):
+def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
     """A baked (or any) USD file as tracks in 3ds Max's basis (Z up) and the stage's units.
 
     maxpath's files: the prims marked as constrained objects, at every baked time code (or at

@@ -21,7 +21,7 @@ from .diagnostics import tf_detail
 from .package import create_package
 from ...bakedata import BakeData, BakedNode, scene_record
 from ...errors import OutputError
-from . import UsdOptions
+from .options import UsdOptions
 from ...rotations import quaternions_to_rows
 
 T = Sdf.ValueTypeNames
