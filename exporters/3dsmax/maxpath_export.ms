@@ -208,10 +208,12 @@ struct MaxpathExporter
         renamesNoted = #()
         for o in objects do (
             local k = o.name
-            local v = getDictValue nameIndex k
-            if v == undefined then putDictValue nameIndex k o
-            else if classOf v == Array then append v o
-            else putDictValue nameIndex k #(v, o)
+            if not (hasDictValue nameIndex k) then putDictValue nameIndex k o
+            else (
+                local v = getDictValue nameIndex k
+                if classOf v == Array then append v o
+                else putDictValue nameIndex k #(v, o)
+            )
         )
         ok
     ),
@@ -220,9 +222,10 @@ struct MaxpathExporter
     -- (the oldest: lowest handle) keeps it; the later ones become "Name (2)", "Name (3)"...
     -- skipping names some node already has. The same scene always gives the same names.
     fn nodeName n = (
+        if not (hasDictValue nameIndex n.name) then return n.name
         local v = getDictValue nameIndex n.name
         if classOf v != Array then return n.name
-        local entry = getDictValue dupNames n.name
+        local entry = if hasDictValue dupNames n.name then getDictValue dupNames n.name else undefined
         if entry == undefined then (
             local sameName = for o in v where isValidNode o collect o
             qsort sameName compareHandles
@@ -914,7 +917,8 @@ struct MaxpathExporter
             if (at time t cam.clip_on) then return #(at time t cam.clip_near, at time t cam.clip_far)
             return undefined
         )
-        if (try (cam.clipManually) catch (false)) then return #(at time t cam.nearclip, at time t cam.farclip)
+        if (try (cam.clipManually) catch (false)) == true then
+            return (try (#(at time t cam.nearclip, at time t cam.farclip)) catch (undefined))
         undefined
     ),
 
