@@ -503,6 +503,49 @@ def preview(scene, output, objects, axes_every, lenient, quiet, verbose, **kw):
     info(f"wrote {output}")
 
 
+# --- view ---------------------------------------------------------------------------------------
+
+@main.command()
+@click.argument("source", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+              help="The page (default: SOURCE's name with .html, beside it).")
+@click.option("--onto", "onto", metavar="MODEL.glb", type=click.Path(dir_okay=False),
+              help="The motion on your own glTF model (as bake --onto writes it).")
+@click.option("--map", "map_file", metavar="FILE", type=click.Path(dir_okay=False),
+              help='--onto: JSON {"3ds Max name": "node name"}.')
+@click.option("--frames", metavar="A:B[:STEP]", help="Frames to bake (default: the scene's range).")
+@option_for(FrameOptions, "substeps", type=click.IntRange(1, 1000))
+@click.option("--object", "objects", multiple=True, metavar="NAME", help="Only this object (repeatable).")
+@click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors.")
+@verbosity_options
+def view(source, output, onto, map_file, frames, substeps, objects, lenient, quiet, verbose, **kw):
+    """Write one self-contained HTML page that plays SOURCE: a scene (baked as `bake -o x.glb`
+    would, in memory) or a .glb/.gltf file. The page embeds the .glb and three.js and plays it
+    through three.js's GLTFLoader and AnimationMixer: play, scrub, step, loop, orbit, top/front/side
+    views, axes, names, paths, trails, camera frusta, look through a camera, the bake's warnings.
+
+    It opens from disk in any current browser (of the last two years, with WebGL) and needs no
+    network: nothing is fetched, nothing is sent. Opened as PAGE.html#check it writes every
+    baked frame's matrices as JSON into <pre id="maxpath-check"> (docs/view.md).
+    """
+    _apply_verbosity(quiet, verbose)
+    from .atomic import write_bytes_atomic
+    from .view import page  # lazy: numpy
+    output = output or os.path.splitext(source)[0] + ".html"
+    page.check_page_target(output, [p for p in (source, onto, map_file) if p])
+    _existing(source)
+    options = BakeOptions(frames=FrameOptions(range=parse_frames(frames), substeps=substeps),
+                          objects=tuple(objects) or None)
+    html, report, found = page.source_page(source, options, onto, map_file, not lenient, limits_from(kw))
+    for w in found:
+        warn(w.text(with_file=True))
+    for w in report.warnings if report else ():
+        warn(w.text())
+    what = report.summary() if report else source
+    info(f"wrote {output}: {what} in a {len(html):,}-byte page")
+    write_bytes_atomic(output, html)
+
+
 # --- schema ---------------------------------------------------------------------------------------
 
 @main.command()

@@ -16,7 +16,7 @@ from ...bakedata import BakeData, scene_record
 from .options import GltfOptions
 from .animation import (ARRAY_BUFFER, BinaryBuilder, add_animation, rest_pose, sampling_record,
                         uses_pointer)
-from .container import save
+from .container import glb_parts, save
 from .options import side_bin
 
 LINES, LINE_STRIP = 1, 3
@@ -126,3 +126,11 @@ def write(data: BakeData, target: str, fmt: str, options) -> None:
     side = None if fmt == "glb" or embed else side_bin(target)
     doc, blob = build(data, options, bin_uri=None if side is None else os.path.basename(side))
     save(doc, blob, target, fmt, side)
+
+
+def to_bytes(data: BakeData, fmt: str, options) -> bytes:
+    """The .glb ``write`` would save, built in memory (``maxpath view`` embeds it in its page)."""
+    if fmt != "glb":
+        raise ValueError(f"only a .glb is built in memory, not a .{fmt}")
+    doc, blob = build(data, options)
+    return b"".join(glb_parts(doc, blob))
