@@ -1,11 +1,18 @@
 #!/usr/bin/env bash
-# The whole test suite from a fresh clone: installs maxpath with its test extras, the npm glTF
-# clients (Khronos validator, three.js) from the lockfile, then lints and type-checks the package
-# and runs pytest on both cores.
+# The whole test suite from a fresh clone: installs maxpath with its test extras (its build bundles
+# three.js into `maxpath view`'s page: viewer/, node and npm), the npm glTF clients (Khronos
+# validator, three.js, playwright-core) from the lockfile and Chromium where it can, then lints
+# and type-checks the package and runs pytest on both cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check -e ".[test,preview]"
 npm ci --prefix tests/js --no-audit --no-fund --loglevel=error
+# headless Chromium plays the pages `maxpath view` writes (tests/test_view_browser.py, which
+# skips, saying why, where there is none): installed where this runs as root on Debian (CI)
+if ! command -v chromium >/dev/null 2>&1 && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null) \
+    || echo "scripts/test.sh: could not install chromium: the browser tests will be skipped" >&2
+fi
 python3 -m ruff check maxpath          # lint (pyproject.toml [tool.ruff])
 python3 -m mypy                        # types (pyproject.toml [tool.mypy])
 python3 -m pytest -n 2 "$@"

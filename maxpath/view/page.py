@@ -67,7 +67,7 @@ aside h2 { font-size: 12px; text-transform: uppercase; letter-spacing: .05em; co
   white-space: nowrap; }
 #maxpath-warnings { margin: 0; padding-left: 16px; color: #fc6; }
 #maxpath-canvas { position: relative; overflow: hidden; min-height: 200px; }
-#maxpath-canvas canvas { display: block; }
+#maxpath-canvas canvas { display: block; position: absolute; left: 0; top: 0; }
 .labels { position: absolute; inset: 0; pointer-events: none; }
 .label { font: 11px system-ui, sans-serif; color: #eee; background: rgba(0,0,0,.45);
   padding: 0 3px; border-radius: 2px; transform: translate(8px, -8px); }

@@ -51,8 +51,10 @@ class Motion {
     const animDef = this.clip && json.animations ? json.animations[clipIndex] : null;
     this.record = (animDef && animDef.extras && animDef.extras.maxpath) || (json.asset.extras && json.asset.extras.maxpath) || null;
     this.mixer = new THREE.AnimationMixer(this.root);
+    this.action = null;
     if (this.clip) {
       const action = this.mixer.clipAction(this.clip);
+      this.action = action;
       action.setLoop(THREE.LoopOnce, 1);
       action.clampWhenFinished = true;
       action.play();
@@ -117,6 +119,9 @@ class Motion {
   }
 
   setTime(t) {
+    // a LoopOnce action that reached its end is paused (clampWhenFinished): going back in time
+    // plays it again from there
+    if (this.action) this.action.paused = false;
     this.mixer.setTime(t);
     this.root.updateMatrixWorld(true);
     for (const i of this.cameraNodes) {
@@ -248,6 +253,9 @@ class Viewer {
     this.makeRenderer();
     this.decorate();
     this.buildUi();
+    // the panel's text is in: the canvas takes the room left (and follows the window)
+    if (typeof ResizeObserver === 'function') new ResizeObserver(() => this.resize()).observe($('maxpath-canvas'));
+    this.resize();
     this.setFrame(0);
     this.view('perspective');
   }
@@ -319,7 +327,7 @@ class Viewer {
     grid.position.set(Math.round(c.x / step) * step, Math.min(0, this.box.min.y), Math.round(c.z / step) * step);
     this.grid = grid;
     this.root.add(grid);
-    this.gridText = `grid ${fmt(stepUnits)} ${this.unitName} a square` +
+    this.gridText = `grid squares of ${fmt(stepUnits)} ${this.unitName}` +
       (this.mpu !== 1 ? ` (${fmt(step, 4)} m)` : '') + `; up: ${this.meta.up_axis_text || 'Y (glTF)'}`;
     // the paths the file holds (a maxpath bake writes its splines as line strips)
     for (const m of this.motions) {
@@ -508,11 +516,13 @@ class Viewer {
       this.fit(this.box);
       return;
     }
+    // as 3ds Max's zoom extents selected: where the selection is now, with its trail around
     for (const e of chosen) {
-      if (e.trail) {
+      if (e.trail && e.trail.visible) {
         const a = e.trail.geometry.attributes.position.array;
+        const { start, count } = e.trail.geometry.drawRange;
         const v = new THREE.Vector3();
-        for (let k = 0; k < a.length; k += 3) box.expandByPoint(v.set(a[k], a[k + 1], a[k + 2]));
+        for (let k = start; k < start + count; k++) box.expandByPoint(v.set(a[3 * k], a[3 * k + 1], a[3 * k + 2]));
       } else {
         box.expandByPoint(new THREE.Vector3().setFromMatrixPosition(e.object.matrixWorld));
       }
@@ -682,6 +692,7 @@ function plotDiff(viewer, diff) {
   $('maxpath-verdict').textContent = diff.verdict;
   $('maxpath-verdict').className = diff.ok ? 'ok' : 'bad';
   $('maxpath-tolerances').textContent = diff.tolerances;
+  $('maxpath-table').textContent = diff.table;
   const worst = $('maxpath-worst');
   if (diff.worst) {
     worst.textContent = `worst frame ${fmt(diff.worst.frame)} (${diff.worst.object}, ${diff.worst.what})`;
@@ -779,7 +790,18 @@ async function start() {
         camera: { fov: cam.fov, aspect: cam.aspect, projection: Array.from(cam.projectionMatrix.elements),
           world: Array.from(cam.matrixWorld.elements) },
         selected: [...viewer.selected].map((e) => e.name), webgl: Boolean(viewer.webgl),
+        label: $('maxpath-frame').textContent,
+        nodes: Object.fromEntries(viewer.main.nodes.map((i) => [viewer.main.names.get(i),
+          Array.from(viewer.main.relativeMatrix(i, new THREE.Matrix4()).elements)])),
+        fov: Object.fromEntries(viewer.main.cameraNodes.map((i) => [viewer.main.names.get(i), viewer.main.cameraOf(i).fov])),
       };
+    },
+    // milliseconds one frame's update takes (the mixer, the scene's matrices, the drawing), over n frames
+    timeFrames: (n) => {
+      const t0 = performance.now();
+      for (let k = 0; k < n; k++) viewer.setFrame((viewer.index + 1) % viewer.count);
+      if (viewer.webgl) viewer.webgl.getContext().finish();
+      return (performance.now() - t0) / n;
     },
   };
   document.body.dataset.ready = 'true';
