@@ -210,10 +210,11 @@ def violations(src: str) -> list[str]:
         nxt = toks[k + 1] if k + 1 < len(toks) else Token("nl", "\n", 0)
         dotted = prev.kind == "op" and prev.text == "."
         if t.kind == "ident" and not dotted:
-            if t.low in WRITERS and (t.low, nxt.low) not in ALLOWED_CALLS_OF_WRITERS:
-                if not (nxt.kind == "op" and nxt.text == ":") and not (
-                        prev.kind == "ident" and prev.low == "local"):
-                    say(k, f"`{t.text}` writes to the scene")
+            keyword_arg = nxt.kind == "op" and nxt.text == ":"
+            declared = prev.kind == "ident" and prev.low == "local"
+            if t.low in WRITERS and (t.low, nxt.low) not in ALLOWED_CALLS_OF_WRITERS \
+                    and not keyword_arg and not declared:
+                say(k, f"`{t.text}` writes to the scene")
             if t.low in CLASSES:
                 compared = (prev.kind == "op" and prev.text in ("==", "!=")) or (
                     nxt.kind == "op" and nxt.text in ("==", "!=")) or (
@@ -281,7 +282,8 @@ def test_no_measurement_probe_is_left():
 
 
 def test_function_extents_end_where_the_member_ends():
-    src = "struct S\n(\n    a = 1,\n    fn f x = (x + 1),\n    fn g = (\n        delete $foo\n    ),\n    fn h = 2\n)\nfn top = (S()).f 1\nx = 3\n"
+    src = ("struct S\n(\n    a = 1,\n    fn f x = (x + 1),\n    fn g = (\n        delete $foo\n    ),\n"
+           "    fn h = 2\n)\nfn top = (S()).f 1\nx = 3\n")
     ext = {name: (a, b) for name, a, b in function_extents(tokens(src))}
     toks = tokens(src)
     assert "delete" in [t.low for t in toks[ext["g"][0]:ext["g"][1]]]

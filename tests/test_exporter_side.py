@@ -48,7 +48,8 @@ def _script_fields(path):
     names = set(re.findall(r'\\"([a-z_0-9]+)\\": ', text))
     names |= set(re.findall(r'#\("([a-z_]+)", ', text))
     names |= set(re.findall(r'sampled(?:Block|Head) "([a-z_]+)"', text))
-    for a, b in re.findall(r'format "[^"]*\\"%\\": [^(]*\(if [^)]* then "([a-z_]+)" else "([a-z_]+)"\)', text):
+    chosen = r'format "[^"]*\\"%\\": [^(]*\(if [^)]* then "([a-z_]+)" else "([a-z_]+)"\)'
+    for a, b in re.findall(chosen, text):
         names |= {a, b}
     return names
 
@@ -295,7 +296,8 @@ def test_the_sample_selftest_folder_verifies_as_the_docs_say(tmp_path):
     """samples/selftest (tools/make_samples.py) holds every case the self-test builds; verify
     passes it with a report, and batch and validate pass over its manifest."""
     folder = os.path.join(ROOT, "samples", "selftest")
-    shipped = json.load(open(os.path.join(folder, "selftest.json"), encoding="utf-8"))
+    with open(os.path.join(folder, "selftest.json"), encoding="utf-8") as fh:
+        shipped = json.load(fh)
     assert [c["case"] for c in shipped["cases"]] == [n for n, _, _ in selftest_folder.cases()] + [
         "nurbs_path_refused"]
     assert "without 3ds Max" in shipped["application"]

@@ -35,7 +35,8 @@ def _checker():
 
 
 CHECKER = _checker()
-SCRIPTS = sorted(glob.glob(os.path.join(ROOT, "exporters", "**", "*.ms"), recursive=True))
+SCRIPTS = sorted(glob.glob(os.path.join(ROOT, "exporters", "**", "*.ms"), recursive=True)
+                 + glob.glob(os.path.join(ROOT, "exporters", "**", "*.mcr"), recursive=True))
 
 
 @pytest.mark.skipif(shutil.which("node") is None or shutil.which("npm") is None,

@@ -8,8 +8,9 @@ scripts can use it:
     fileIn @"C:\tools\maxpath\exporters\3dsmax\maxpath_export.ms"
     maxpathExport (selection as array) @"C:\out\shot010.json"   -- true, or false with the reason
                                                                   -- printed in the Listener
-    maxpathExport (selection as array) @"C:\out\shot010.json" references:false
-                                                                  -- without reference blocks
+    maxpathExport (selection as array) @"C:\out\shot010.json" references:false descendants:false range:(interval 10 90)
+                                                                  -- without reference blocks, the
+                                                                  -- given nodes only, frames 10-90
     maxpathExportDialog()                                         -- asks for a file, exports the
                                                                   -- selection (menus, toolbars)
 
@@ -61,6 +62,8 @@ struct MaxpathExporter
     version = 1,            -- the lowest format version that holds what was written
     extraSource = "",       -- more "source" fields (JSON members), e.g. the self-test's case
     writeReferences = true, -- reference blocks (maxpath verify); streamed, never held whole
+    withDescendants = true, -- walk the descendants of the nodes given (off: those nodes only)
+    shapeCount = 0,         -- what the last export wrote, for a dialog's summary
     out = undefined,        -- the stream the file is written to
     nameIndex = undefined,  -- Dictionary: a name -> the node, or the array of nodes, that have it
     dupNames = undefined,   -- Dictionary: a shared name -> #(nodes by handle, their file names)
@@ -1281,7 +1284,7 @@ struct MaxpathExporter
         local i = 1
         while i <= objectNodes.count do (addAncestors objectNodes[i]; i += 1)
         for n in (for r in roots where findItem plainNodes r > 0 collect r) do addAncestors n
-        for r in roots do addDescendants r
+        if withDescendants then for r in roots do addDescendants r
         -- each object's plan; an object whose constants its anchors cannot determine, or whose
         -- controllers the format does not hold, is written as a node with its world transform
         -- sampled per frame
@@ -1379,16 +1382,25 @@ struct MaxpathExporter
     -- export objs to path: true, or false with the reason printed (never a dialog). The file is
     -- written to path + ".partial" and renamed at the end; on an error, Cancel or Esc the partial
     -- file is removed and the scene is as it was (nothing in it was changed).
-    fn run objs path references:true = (
+    -- every node of the scene the exporter would write as an object (a dialog's "every
+    -- constrained object")
+    fn constrainedNodes = (for o in objects where isObject o collect o),
+
+    fn run objs path references:true descendants:true range:undefined = (
         warnings = #()
         version = 1
         failure = undefined
+        shapeCount = 0
         writeReferences = references
+        withDescendants = descendants
         cacheNodes = #()
         cacheWorlds = #()
         progressDone = 0
-        startF = animationRange.start.frame as integer
-        endF = animationRange.end.frame as integer
+        -- the scene's animation range, or the interval given
+        local r = if classOf range == Interval then range else animationRange
+        startF = r.start.frame as integer
+        endF = r.end.frame as integer
+        if endF < startF then (format "maxpath: export failed: the range ends before it starts\n"; failure = "the range ends before it starts"; return false)
         local partial = path + ".partial"
         local shapes = #()
         progressStart "maxpath: exporting"
@@ -1402,6 +1414,7 @@ struct MaxpathExporter
             out = createFile partial encoding:#utf8 writeBOM:false
             if out == undefined then throw ("cannot write " + partial)
             writeFile shapes
+            shapeCount = shapes.count
             close out
             out = undefined
         ) catch (
@@ -1430,7 +1443,9 @@ struct MaxpathExporter
 global maxpathExport
 global maxpathExportDialog
 
-fn maxpathExport objs path references:true = ((MaxpathExporter()).run objs path references:references)
+fn maxpathExport objs path references:true descendants:true range:undefined = (
+    (MaxpathExporter()).run objs path references:references descendants:descendants range:range
+)
 
 fn maxpathExportDialog = (
     if selection.count == 0 then (messageBox "maxpath: select the path-constrained objects to export"; return false)

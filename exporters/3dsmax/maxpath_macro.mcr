@@ -1,0 +1,104 @@
+/*
+maxpath_macro.mcr -- the "maxpath" toolbar button and menu item (macroScript Export, category
+"maxpath"): a dialog that exports path-constrained objects with maxpath_export.ms and runs its
+self-test. `maxpath exporter install` puts this file in the 3ds Max user macros folder, the
+exporter in scripts\maxpath and a startup script that loads it (docs/exporter.md, "Install").
+
+The dialog only gathers choices and calls the exporter; it changes nothing in the scene either.
+Scripts keep calling the exporter directly:
+
+    maxpathExport (selection as array) @"C:\out\shot.json" references:true descendants:true range:(interval 0 100)
+*/
+
+macroScript Export category:"maxpath" buttonText:"maxpath" tooltip:"maxpath: export path-constrained objects"
+(
+    -- the exporter, loaded from where `maxpath exporter install` put it unless a startup script
+    -- loaded it already
+    fn maxpathLoad = (
+        if MaxpathExporter == undefined then (
+            local f = (getDir #userScripts) + "\\maxpath\\maxpath_export.ms"
+            if doesFileExist f then fileIn f
+        )
+        MaxpathExporter != undefined
+    )
+
+    rollout maxpathRoll "maxpath export" width:360
+    (
+        group "What to export"
+        (
+            radioButtons scopeRb "" labels:#("The selection and its descendants", "The selection only", "Every constrained object in the scene") default:1 columns:1 align:#left
+        )
+        group "Frames"
+        (
+            radioButtons rangeRb "" labels:#("The scene's animation range", "Custom") default:1 columns:2 align:#left
+            spinner fromSp "From" type:#integer range:[-100000, 100000, 0] enabled:false across:2
+            spinner toSp "To" type:#integer range:[-100000, 100000, 100] enabled:false
+        )
+        group "File"
+        (
+            edittext fileEt "" width:270 across:2
+            button browseBtn "..." width:40 align:#right
+            checkbox refsCb "Reference blocks (for maxpath verify)" checked:true
+        )
+        button exportBtn "Export" width:110 across:2
+        button selftestBtn "Run the self-test..." width:150
+        label summaryLb "Last export:" align:#left
+        edittext summaryEt "" height:150 readOnly:true
+
+        on maxpathRoll open do (
+            fromSp.value = animationRange.start.frame as integer
+            toSp.value = animationRange.end.frame as integer
+            if maxFileName != "" then fileEt.text = maxFilePath + (getFilenameFile maxFileName) + ".json"
+        )
+
+        on rangeRb changed state do (
+            fromSp.enabled = state == 2
+            toSp.enabled = state == 2
+        )
+
+        on browseBtn pressed do (
+            local f = getSaveFileName caption:"maxpath: export to" types:"maxpath scene (*.json)|*.json|"
+            if f != undefined then fileEt.text = f
+        )
+
+        on exportBtn pressed do (
+            local ex = if maxpathLoad() then MaxpathExporter() else undefined
+            local objs = #()
+            if ex == undefined then messageBox "maxpath: maxpath_export.ms was not found; run \"maxpath exporter install\" again"
+            else if fileEt.text == "" then messageBox "maxpath: choose the file to write"
+            else (
+                objs = if scopeRb.state == 3 then ex.constrainedNodes() else selection as array
+                if objs.count == 0 then messageBox "maxpath: nothing to export (select the path-constrained objects, or choose every constrained object)"
+            )
+            if objs.count > 0 then (
+                local r = if rangeRb.state == 2 then (interval fromSp.value toSp.value) else undefined
+                local done = ex.run objs fileEt.text references:refsCb.checked descendants:(scopeRb.state != 2) range:r
+                local ss = stringStream ""
+                if done then format "wrote % objects, % nodes and % shapes (format %) to %\n" ex.objectNodes.count ex.plainNodes.count ex.shapeCount ex.version fileEt.text to:ss
+                else format "the export failed: %\n" ex.failure to:ss
+                for w in ex.warnings do format "- %\n" w to:ss
+                if ex.warnings.count == 0 and done then format "no warnings: everything was written as data\n" to:ss
+                summaryEt.text = ss as string
+            )
+        )
+
+        on selftestBtn pressed do (
+            local st = (getDir #userScripts) + "\\maxpath\\tests\\maxpath_selftest.ms"
+            if not (doesFileExist st) then messageBox "maxpath: the self-test was not found; run \"maxpath exporter install\" again"
+            else if queryBox "The self-test builds small scenes in this scene, exports them and deletes them again (a few minutes; an empty scene is best). Run it?" title:"maxpath" then (
+                local dir = getSavePath caption:"maxpath: a folder for the self-test's files"
+                if dir != undefined then (
+                    fileIn st
+                    local folder = dir + "\\maxpath-selftest"
+                    maxpathSelfTest folder
+                    summaryEt.text = "self-test written to " + folder + "\nthen, where maxpath is installed:\nmaxpath verify \"" + folder + "\" --report maxpath-selftest-report.md"
+                )
+            )
+        )
+    )
+
+    on execute do (
+        if not (maxpathLoad()) then messageBox "maxpath: maxpath_export.ms was not found; run \"maxpath exporter install\" again"
+        else createDialog maxpathRoll
+    )
+)
