@@ -897,5 +897,52 @@ def _check_batch_options(fmt: str, options, asset, given) -> None:
     check_options(FORMATS[fmt], options, mode, given)
 
 
+@main.group()
+def exporter():
+    """The 3ds Max exporter (MAXScript) shipped with maxpath: where it is, and installing it
+    into 3ds Max (a toolbar button and menu item, category "maxpath")."""
+
+
+@exporter.command("path")
+def exporter_path():
+    """Print the folder of maxpath_export.ms, then each shipped file."""
+    from .exporter_files import exporter_dir, listing
+    d = exporter_dir()
+    if d is None:
+        raise MaxpathError("the 3ds Max exporter is not installed with this maxpath (reinstall it)")
+    click.echo(d)
+    for path in listing(d).values():
+        click.echo(f"  {path}")
+
+
+@exporter.command("install")
+@click.option("--max-dir", "max_dirs", multiple=True, type=click.Path(file_okay=False),
+              help="a 3ds Max user directory (default: every one found under "
+                   "%LOCALAPPDATA%\\Autodesk\\3dsMax); repeat for several")
+@click.option("--dry-run", is_flag=True, help="list what would be written, write nothing")
+@click.option("--force", is_flag=True, help="also replace files newer than maxpath's own")
+def exporter_install(max_dirs, dry_run, force):
+    """Copy the exporter, its self-test, a startup script and the macroScript into 3ds Max's
+    user scripts folders (scripts\\maxpath, scripts\\startup, usermacros)."""
+    from .exporter_files import exporter_dir, install, max_user_dirs, plan
+    source = exporter_dir()
+    if source is None:
+        raise MaxpathError("the 3ds Max exporter is not installed with this maxpath (reinstall it)")
+    targets = list(max_dirs) or max_user_dirs()
+    if not targets:
+        raise UsageError("no 3ds Max user directory found under %LOCALAPPDATA%\\Autodesk\\3dsMax "
+                         "(start 3ds Max once, or give --max-dir)")
+    for d in targets:
+        steps = plan(d, source, force=force)
+        if not dry_run:
+            install(steps)
+        click.echo(f"{d}:")
+        for step in steps:
+            click.echo(f"  {step.line(dry_run)}")
+    if not dry_run:
+        click.echo("restart 3ds Max, then Customize > Customize User Interface > category maxpath: "
+                   "drag \"maxpath\" to a toolbar or a menu")
+
+
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())
