@@ -28,6 +28,7 @@ from .reduce import reduce_node
 from .scheduler import Evaluator
 from .tables import SceneTables
 from .timebase import Timebase
+from .text import listing, quote
 from .timeline import output_timeline
 
 
@@ -55,8 +56,8 @@ def _match(scene: Scene, names: Sequence[str], asset, target: AssetTarget, field
     known = [o.name for o in scene.objects] + [n.name for n in scene.nodes]
     unknown = [k for k, _ in target.mapping if k not in known]
     if unknown:
-        raise UsageError(f"--map: {', '.join(repr(k) for k in unknown)} not in the scene "
-                         f"(objects and nodes: {', '.join(known)})")
+        raise UsageError(f"--map: {listing(unknown, show=quote)} not in the scene "
+                         f"(objects and nodes: {listing(known)})")
     sources = [(n, getattr(_item(scene, n), field_name)) for n in names]
     return resolve(sources, asset.candidates(), dict(target.mapping), asset.path, asset.lookup,
                    field_name, asset.normalize, asset.prefer)

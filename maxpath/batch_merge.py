@@ -7,7 +7,6 @@ linear in the reports' entries, and a split's missing shards are counted, never 
 """
 from __future__ import annotations
 
-import json
 import os
 from typing import Any, Dict, List, Sequence, Tuple
 
@@ -93,6 +92,9 @@ class _Report:
             self.text(group.get("why"), f"/renamed/{i}/why")
             for key in ("sources", "outputs"):
                 self.texts(group.get(key), f"/renamed/{i}/{key}")
+            if len(group["sources"]) != len(group["outputs"]):
+                raise UsageError(f"{self.path}: /renamed/{i}: expected as many sources as outputs, got "
+                                 f"{len(group['sources']):,} and {len(group['outputs']):,}")
         for i, orphan in enumerate(self.objects("orphans")):
             for key in ("output", "source"):
                 self.text(orphan.get(key), f"/orphans/{i}/{key}")
@@ -123,7 +125,7 @@ def merge_reports(docs: Sequence[Tuple[str, Any]]) -> dict:
     jobs: Dict[str, Tuple[dict, str]] = {}   # one spelling of the output -> (job, report)
     orphans: Dict[str, str] = {}
     pruned: Dict[str, None] = {}             # in the order met, each once
-    renamed: Dict[str, dict] = {}            # each group once (by its content)
+    renamed: Dict[str, Tuple[dict, set]] = {}  # why -> one group (a collision across shards), its outputs
     for r in reports:
         shard = r.doc.get("shard")
         if shard is not None:
@@ -147,7 +149,13 @@ def merge_reports(docs: Sequence[Tuple[str, Any]]) -> dict:
             orphans[o["output"]] = o["source"]
         pruned.update((p, None) for p in r.doc.get("pruned", []))
         for g in r.objects("renamed"):
-            renamed.setdefault(json.dumps(g, sort_keys=True), g)
+            joined, outputs = renamed.setdefault(g["why"], ({"why": g["why"], "sources": [], "outputs": []},
+                                                           set()))
+            for source, output in zip(g["sources"], g["outputs"], strict=True):
+                if output not in outputs:
+                    outputs.add(output)
+                    joined["sources"].append(source)
+                    joined["outputs"].append(output)
     if split is not None:
         if len(seen_shards) != len(reports):
             raise UsageError("batch-merge: some reports are of a sharded batch, some are not")
@@ -164,12 +172,21 @@ def merge_reports(docs: Sequence[Tuple[str, Any]]) -> dict:
         tally[j["status"]] += 1
     return {"converted": tally["converted"], "skipped": tally["skipped"], "failed": tally["failed"],
             "not_tried": tally["not tried"],
-            "renamed": list(renamed.values()),
+            "renamed": _in_output_order(g for g, _ in renamed.values()),
             "warnings": sum(len(j.get("warnings", ())) for j in ordered),
             "orphans": [{"output": o, "source": s} for o, s in sorted(orphans.items()) if o not in pruned],
             "pruned": sorted(pruned),
             "jobs": ordered,
             "merged_from": [r.path for r in reports]}
+
+
+def _in_output_order(groups) -> List[dict]:
+    """Renamed groups as a report lists them: members, then groups, in output order."""
+    out = []
+    for g in groups:
+        pairs = sorted(zip(g["outputs"], g["sources"], strict=True))
+        out.append({"why": g["why"], "sources": [s for _, s in pairs], "outputs": [o for o, _ in pairs]})
+    return sorted(out, key=lambda g: g["outputs"][0] if g["outputs"] else "")
 
 
 def summary(merged: dict, reports: int, output: str) -> str:

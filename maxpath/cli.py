@@ -20,7 +20,7 @@ from . import __version__
 from .errors import ExitCode, MaxpathError, UsageError
 from .formats import FAMILIES, FORMATS, format_for
 from .options import BakeOptions, FrameOptions, Limits, ReduceOptions
-from .text import plural
+from .text import listing, one_line, plural, quote
 
 # the comparison defaults, without importing numpy (a test holds them equal to comparison's)
 DEFAULT_POS_TOL = 1e-3
@@ -72,7 +72,8 @@ class MaxpathGroup(click.Group):
             where = f"{e.ctx.command_path}: " if e.ctx is not None and e.ctx.parent is not None else ""
             hint = f" (see '{e.ctx.command_path} --help')" if e.ctx is not None else ""
             message = " ".join(e.format_message().split())
-            click.echo(f"maxpath: error: {where.replace('maxpath ', '', 1)}{message}{hint}", err=True)
+            where = where.replace("maxpath ", "", 1)
+            click.echo(one_line(f"maxpath: error: {where}{message}{hint}"), err=True)
             sys.exit(ExitCode.USAGE)
         except click.exceptions.Exit as e:
             sys.exit(e.exit_code)
@@ -80,7 +81,7 @@ class MaxpathGroup(click.Group):
             click.echo("maxpath: interrupted", err=True)
             sys.exit(ExitCode.INTERRUPTED)
         except click.ClickException as e:
-            click.echo(f"maxpath: error: {' '.join(e.format_message().split())}", err=True)
+            click.echo(one_line(f"maxpath: error: {' '.join(e.format_message().split())}"), err=True)
             sys.exit(e.exit_code)
         sys.exit(rv if isinstance(rv, int) else ExitCode.OK)
 
@@ -90,7 +91,7 @@ class MaxpathGroup(click.Group):
         except MaxpathError as e:
             if isinstance(ctx.obj, Settings) and ctx.obj.debug:
                 raise
-            click.echo(f"maxpath: error: {e}", err=True)
+            click.echo(one_line(f"maxpath: error: {e}"), err=True)
             ctx.exit(ExitCode.USAGE)
         except KeyboardInterrupt:
             click.echo("maxpath: interrupted", err=True)
@@ -101,13 +102,13 @@ class MaxpathGroup(click.Group):
             if isinstance(ctx.obj, Settings) and ctx.obj.debug:
                 raise
             where = f"{e.filename}: " if e.filename else ""
-            click.echo(f"maxpath: error: {where}{e.strerror or e}", err=True)
+            click.echo(one_line(f"maxpath: error: {where}{e.strerror or e}"), err=True)
             ctx.exit(ExitCode.USAGE)
         except Exception as e:  # a bug: say so in one line unless --debug
             if isinstance(ctx.obj, Settings) and ctx.obj.debug:
                 raise
-            click.echo(f"maxpath: internal error: {type(e).__name__}: {e} "
-                       "(run with --debug for a traceback and report it)", err=True)
+            click.echo(one_line(f"maxpath: internal error: {type(e).__name__}: {e} "
+                                "(run with --debug for a traceback and report it)"), err=True)
             ctx.exit(ExitCode.INTERNAL)
 
 
@@ -168,7 +169,7 @@ def info(msg: str, level: int = 0):
 
 def warn(msg: str):
     if _settings().verbosity >= 0:
-        click.echo(f"maxpath: warning: {msg}", err=True)
+        click.echo(one_line(f"maxpath: warning: {msg}"), err=True)
 
 
 @click.group(cls=MaxpathGroup, context_settings={"help_option_names": ["-h", "--help"],
@@ -233,9 +234,9 @@ def select_objects(scene, names):
     known = [o.name for o in scene.objects] + [n.name for n in scene.nodes if n.computed]
     for n in names:
         if n not in known:
-            shown = ", ".join(known[:20]) + (", ..." if len(known) > 20 else "")
             what = "object or computed node" if scene.version >= 3 else "object"
-            raise UsageError(f"{scene.file}: --object: no {what} named {n!r} (objects: {shown})")
+            raise UsageError(f"{scene.file}: --object: no {what} named {quote(n)} "
+                             f"(objects: {listing(known)})")
     return list(dict.fromkeys(names))
 
 
@@ -600,8 +601,7 @@ def diff(a, b, pos_tol, rot_tol_deg, frames, objects, as_json, lenient, quiet, v
         for name in objects:
             if name not in tracks_a.tracks and name not in tracks_b.tracks:
                 known = sorted(set(tracks_a.tracks) | set(tracks_b.tracks))
-                raise UsageError(f"--object: {name!r} is in neither file (objects: "
-                                 f"{', '.join(known[:20])}{', ...' if len(known) > 20 else ''})")
+                raise UsageError(f"--object: {quote(name)} is in neither file (objects: {listing(known)})")
         tracks_a, tracks_b = (replace(t, tracks={n: v for n, v in t.tracks.items() if n in objects})
                               for t in (tracks_a, tracks_b))
     scene_units = [t.meters_per_unit for t, p in ((tracks_a, a), (tracks_b, b))
@@ -679,15 +679,15 @@ def validate(scenes, lenient, as_json, globs, quiet, verbose, **kw):
     limits = limits_from(kw)
     files = scene_files(scenes, globs or DEFAULT_GLOBS)
     if not files:  # a CI gate with a wrong path must not pass
-        raise UsageError(f"{', '.join(scenes)}: no scenes found (patterns: "
+        raise UsageError(f"{listing(scenes, show=str)}: no scenes found (patterns: "
                          f"{', '.join(globs or DEFAULT_GLOBS)})")
     results: List[dict] = []
     for path in files:
         problems = validate_file(path, strict=not lenient, limits=limits)
         results.append({"file": path, "valid": not problems,
-                        "problems": [{"location": p.location, "message": p.message} if hasattr(p, "location")
-                                     else {"location": "", "message": str(p)} for p in problems],
-                        "lines": [str(p) for p in problems]})
+                        "problems": [{"location": getattr(p, "location", ""),
+                                      "message": getattr(p, "message", str(p))} for p in problems],
+                        "lines": [one_line(str(p)) for p in problems]})
     bad = sum(not r["valid"] for r in results)
     if as_json:
         click.echo(json.dumps({"valid": bad == 0, "files": [{k: v for k, v in r.items() if k != "lines"}
@@ -758,7 +758,7 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
     patterns = globs or b.DEFAULT_GLOBS
     every_job = b.find_jobs(sources, out_dir, fmt, patterns)
     if not every_job:
-        raise UsageError(f"no scenes found under {', '.join(sources)}")
+        raise UsageError(f"no scenes found under {listing(sources, show=str)}")
     found = split.select(every_job, out_dir) if split else every_job
     if asset:
         from .matching import check_asset_pattern
@@ -783,10 +783,10 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
         if verbosity < 0 and r.status != "failed":
             return
         if r.status in ("converted", "failed") or verbosity >= 1:
-            click.echo(line(r), err=True)
+            click.echo(one_line(line(r)), err=True)
         if verbosity >= 1:
             for w in r.warnings:
-                click.echo(f"  warning: {w}", err=True)
+                click.echo(one_line(f"  warning: {w}"), err=True)
 
     bar: Any = click.progressbar(length=len(found), label="baking", file=sys.stderr,
                             item_show_func=lambda r: os.path.relpath(r.source) if r else "") if tty else None

@@ -93,6 +93,18 @@ class Evaluation:
         return list(self.objects) + list(self.nodes)
 
 
+def check(scene: Scene, frames: Optional[Union[Sequence[float], np.ndarray]] = None) -> List[Diagnostic]:
+    """Evaluate every object and computed node at the given frames (default: the scene's range)
+    keeping nothing: what the evaluation refuses at a frame (a look-at on a singular matrix, a
+    world transform that overflows) raises as it does in a bake, which evaluates the same rows.
+    Returns the evaluation's warnings. ``maxpath validate`` runs it on each scene that reads."""
+    at = scene_frames(scene) if frames is None else np.asarray(frames, dtype=np.float64)
+    found: List[Diagnostic] = []
+    for w in Evaluator(scene, at).stream(computed(scene), lambda members, lo, hi, r: None):
+        found += w
+    return found
+
+
 def evaluate(scene: Scene, frames: Optional[Union[Sequence[float], np.ndarray]] = None,
              objects: Optional[Iterable[str]] = None, chunk: int = DEFAULT_CHUNK,
              workers: Optional[int] = None) -> Evaluation:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from .errors import MaxpathError, UsageError
+from .text import MAX_LISTED, listing, quote, shown
 
 
 @dataclass(frozen=True)
@@ -53,15 +54,14 @@ def read_map(path: str, known: Sequence[str]) -> Dict[str, Union[str, int]]:
                            '{"Box001": 3}')
     unknown = [k for k in data if k not in known]
     if unknown:
-        raise MaxpathError(f"{path}: --map: {', '.join(repr(k) for k in unknown)} "
+        raise MaxpathError(f"{path}: --map: {listing(unknown, show=quote)} "
                            f"{'is' if len(unknown) == 1 else 'are'} not in the scene "
-                           f"(objects and nodes: {', '.join(known) or 'none'})")
+                           f"(objects and nodes: {listing(known)})")
     return dict(data)
 
 
-def _listing(cands: Sequence[Candidate], limit: int = 12) -> str:
-    shown = ", ".join(c.label for c in cands[:limit])
-    return shown + (f", ... ({len(cands) - limit} more)" if len(cands) > limit else "")
+def _listing(cands: Sequence[Candidate], limit: int = MAX_LISTED) -> str:
+    return listing((c.label for c in cands), count=len(cands), limit=limit) if cands else ""
 
 
 def resolve(sources: Sequence[Tuple[str, Optional[Union[str, int]]]], candidates: Sequence[Candidate],
@@ -82,11 +82,13 @@ def resolve(sources: Sequence[Tuple[str, Optional[Union[str, int]]]], candidates
         if explicit is not None:
             how, target = field_name, lookup(explicit)
             if target is None:
-                raise MaxpathError(f"{asset}: {name}: its {field_name} {explicit!r} is not in the asset")
+                raise MaxpathError(f"{asset}: {shown(name)}: its {field_name} {quote(explicit)} is not in "
+                                   "the asset")
         elif name in mapping:
             how, target = "map", lookup(mapping[name])
             if target is None:
-                raise MaxpathError(f"{asset}: {name}: the --map entry {mapping[name]!r} is not in the asset")
+                raise MaxpathError(f"{asset}: {shown(name)}: the --map entry {quote(mapping[name])} is not "
+                                   "in the asset")
         else:
             wanted = {name, normalize(name)}
             found = [c for c in candidates if wanted & set(c.names)]
@@ -97,16 +99,17 @@ def resolve(sources: Sequence[Tuple[str, Optional[Union[str, int]]]], candidates
                 hint = (f"; nodes without names ({_listing(unnamed, 4)}) are given by index: "
                         f"gltf_node {unnamed[0].key} in the scene, or --map {{{json.dumps(name)}: "
                         f"{unnamed[0].key}}}" if unnamed and unnamed[0].key.isdigit() else "")
-                raise MaxpathError(f"{asset}: no prim or node matches {name!r} by name (candidates: "
+                raise MaxpathError(f"{asset}: no prim or node matches {quote(name)} by name (candidates: "
                                    f"{_listing(candidates) or 'none'}); give it with --map{hint}")
             if len(found) > 1:
-                raise MaxpathError(f"{asset}: {name!r} matches several: {_listing(found)}; choose "
+                raise MaxpathError(f"{asset}: {quote(name)} matches several: {_listing(found)}; choose "
                                    "one with --map")
             how, target = "name", found[0]
         if target.problem:
-            raise MaxpathError(f"{asset}: {name}: {target.label} {target.problem}")
+            raise MaxpathError(f"{asset}: {shown(name)}: {target.label} {target.problem}")
         if target.key in taken:
-            raise MaxpathError(f"{asset}: {name} and {taken[target.key]} both map to {target.label}")
+            raise MaxpathError(f"{asset}: {shown(name)} and {shown(taken[target.key])} both map to "
+                               f"{target.label}")
         taken[target.key] = name
         out.matches.append(Match(name, target, how))
     return out

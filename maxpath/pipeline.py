@@ -31,6 +31,7 @@ from .diagnostics import Diagnostic
 from .errors import OutputError
 from .formats import Format, check_options, format_for
 from .formats.base import ChunksDisagree
+from .text import quote
 from .model import Camera, Node, Scene, SceneObject
 from .options import BakeOptions
 from .paths import prepare_paths
@@ -306,7 +307,7 @@ def bake_nodes(scene: Scene, sc: BakeScope, options: BakeOptions, progress: Prog
                               w, name)
             node = ch.assemble(name, kind, None if parent is None else index[parent], cam)
             if ch.singular:
-                w.append(Diagnostic("singular-parent", f"its parent {parent!r} is singular (zero "
+                w.append(Diagnostic("singular-parent", f"its parent {quote(parent)} is singular (zero "
                                     "scale) at some frames: written at the top level with its world "
                                     "transform", name))
                 node = bake_.top_level(name, kind, cam)

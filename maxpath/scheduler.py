@@ -28,11 +28,36 @@ from .entity_groups import (LEGACY_CONDITIONS, ChunkResult, Entity, Group, compi
                   group_key)
 from .tables import SceneTables
 from .timebase import Timebase
+from .text import quote, shown
 from .timeline import frame_ranges_text
 
 DEFAULT_CHUNK = 1 << 14  # rows per evaluation step; measured: temporaries stay in cache
 # Below this many object-frames a thread pool costs more than it saves.
 PARALLEL_MIN_WORK = 200_000
+
+# The largest magnitude an evaluated world transform's component may have: beyond it the outputs
+# overflow (glTF's float32 tops out at 3.4e38, a 3x3 determinant cubes its entries) and the
+# evaluation is refused, naming the entity and the frame. Products of the inputs' 1e15 (a long
+# chain of scaled parents, list layers' weights) get there; no 3ds Max scene does.
+MAX_RESULT = 1e30
+OVERFLOW = ("its world transform overflows (a component beyond 1e30 or not finite: scales or "
+            "weights that multiply past what can be written)")
+
+
+def first_unbounded(r: ChunkResult) -> Optional[int]:
+    """The first row of ``r`` with a component not finite or beyond ``MAX_RESULT``; None when
+    every row is within (the usual case: one dot product per array, no temporaries)."""
+    bad = None
+    for a in (r.positions, r.rotations, r.scales):
+        flat = a.reshape(len(a), -1) if len(a) else a.reshape(0, 1)
+        v = flat.ravel()
+        if np.dot(v, v) <= MAX_RESULT * MAX_RESULT:  # NaN compares false
+            continue
+        rows = np.flatnonzero(~(np.abs(flat) <= MAX_RESULT).all(axis=1))
+        if len(rows):
+            bad = int(rows[0]) if bad is None else min(bad, int(rows[0]))
+    return bad
+
 
 # (indices into the names asked for, lo, hi, rows): len(indices) x (hi - lo) rows, object-major,
 # for frames[lo:hi]
@@ -263,14 +288,25 @@ class Evaluator:
                     rows = np.concatenate([np.arange(j * n, (j + 1) * n) for j in sel])
                     on_chunk(asked, lo, hi, _take(r, rows))
 
+        def refused(rows: Rows, row: int, message: str) -> MaxpathError:
+            m = members[int(rows.member[row]) - batch.first] if nb > 1 else members[0]
+            frame = self.frames[int(rows.frame[row])]
+            return MaxpathError(f"{self.scene.file or 'scene'}: {shown(names[m])}: {message} "
+                                f"(frame {frame:g})")
+
         def evaluate(rows: Rows, lo: int):
+            """The rows' results, as they leave the evaluator: every component finite and within
+            MAX_RESULT, or the entity and frame refused; numpy's floating-point warnings are
+            never shown (what they warn of is refused here, or handled by the law)."""
             try:
-                return group.evaluate(rows, self)
+                with np.errstate(all="ignore"):
+                    r = group.evaluate(rows, self)
+                    bad = first_unbounded(r)
             except RowError as e:
-                m = members[int(rows.member[e.row]) - batch.first] if nb > 1 else members[0]
-                frame = self.frames[int(rows.frame[e.row])]
-                raise MaxpathError(f"{self.scene.file or 'scene'}: {names[m]}: {e.message} "
-                                   f"(frame {frame:g})") from None
+                raise refused(rows, e.row, e.message) from None
+            if bad is not None:
+                raise refused(rows, bad, OVERFLOW)
+            return r
 
         if nb == 1:  # a long object: chunks of frames
             for lo in range(0, nf, self.chunk):
@@ -296,7 +332,7 @@ class Evaluator:
             name = names[member]
             warnings = [Diagnostic(code, text, name) for code, text in group.warnings(batch.first + j)]
             if sheared:
-                warnings.append(Diagnostic("sheared-samples", f"parent {group.parent!r}: {sheared} "
+                warnings.append(Diagnostic("sheared-samples", f"parent {quote(group.parent)}: {sheared} "
                                            "sheared transform samples are interpolated per "
                                            "component, not as a rigid body", name))
             for key, text in self._conditions.items():

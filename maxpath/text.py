@@ -21,7 +21,7 @@ def plural(n: int, word: str, many: Optional[str] = None) -> str:
 
 
 def _plain(name: str) -> bool:
-    return len(name) <= MAX_NAME and name.isprintable()
+    return 0 < len(name) <= MAX_NAME and name.isprintable() and name.strip() == name
 
 
 def quote(name: object) -> str:
@@ -38,7 +38,8 @@ def quote(name: object) -> str:
 
 def shown(name: str) -> str:
     """A name where messages show it bare (an entity before a colon, a table's cell): itself
-    when it is printable and short, else quoted (:func:`quote`)."""
+    when it is printable, short and neither empty nor padded with spaces, else quoted
+    (:func:`quote`)."""
     return name if isinstance(name, str) and _plain(name) else quote(name)
 
 

@@ -49,7 +49,8 @@ def report(jobs, shard=None, **extra):
     (report([job("a")], shard=(1, 2.0)), "/shard: expected an integer index and count"),
     (report([job("a")], shard=(3, 2)), "/shard: expected an index from 1 to the count (2), got 3"),
     (report([job("a")], shard=(1, 10 ** 12)), "/shard: expected a count from 1 to 1,000,000"),
-    ({**report([job("a")]), "shard": "1/2"}, "/shard: expected an object with an index and a count, got a string"),
+    ({**report([job("a")]), "shard": "1/2"},
+     "/shard: expected an object with an index and a count, got a string"),
     (report([job("a")], converted="3"), "/converted: expected a count (an integer >= 0), got a string"),
     (report([job("a")], warnings=-1), "/warnings: expected a count"),
     (report([job("a"), 7]), "/jobs/1: expected an object, got a number"),
@@ -64,7 +65,10 @@ def report(jobs, shard=None, **extra):
     (report([job("a")], renamed={"why": "x"}), "/renamed: expected an array, got an object"),
     (report([job("a")], renamed=[{"why": "x", "sources": "a.json", "outputs": []}]),
      "/renamed/0/sources: expected an array of strings, got a string"),
-    (report([job("a")], renamed=[{"sources": [], "outputs": []}]), "/renamed/0/why: expected a string, got null"),
+    (report([job("a")], renamed=[{"sources": [], "outputs": []}]),
+     "/renamed/0/why: expected a string, got null"),
+    (report([job("a")], renamed=[{"why": "x", "sources": ["a", "b"], "outputs": ["a"]}]),
+     "/renamed/0: expected as many sources as outputs, got 2 and 1"),
     (report([job("a")], orphans=["a"]), "/orphans/0: expected an object, got a string"),
     (report([job("a")], orphans=[{"output": "a", "source": 3}]), "/orphans/0/source: expected a string"),
     (report([job("a")], pruned=[None]), "/pruned/0: expected a string, got null"),
@@ -109,7 +113,8 @@ def test_merging_reports_with_a_hundred_thousand_entries_each_is_linear():
         return report([job(f"o/{k}.usda")], shard=(k, 2),
                       pruned=[f"p{k}/{i}" for i in range(n)],
                       orphans=[{"output": f"q{k}/{i}", "source": "s"} for i in range(n)],
-                      renamed=[{"why": "w", "sources": [f"s{i}"], "outputs": [f"o{i}"]} for i in range(n)])
+                      renamed=[{"why": f"w{i}", "sources": [f"s{i}"], "outputs": [f"o{i}"]}
+                               for i in range(n)])
     docs = [("1.json", big(1)), ("2.json", big(2))]
     t0 = time.perf_counter()
     m = merge_reports(docs)

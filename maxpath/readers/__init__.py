@@ -6,7 +6,7 @@ import stat
 from typing import List, Optional
 
 from ..diagnostics import Diagnostic
-from ..errors import SceneError
+from ..errors import MaxpathError, SceneError
 from ..model import Scene
 from ..options import Limits
 from .build import BuildContext, Consequence, build_scene
@@ -127,8 +127,11 @@ def load_scene(path: str, strict: bool = True, limits: Limits = Limits(),
     return scene
 
 
-def validate_file(path: str, strict: bool = True, limits: Limits = Limits()) -> List[SceneError]:
-    """Every problem in one scene file (not just the first); an empty list means valid."""
+def validate_file(path: str, strict: bool = True, limits: Limits = Limits(),
+                  evaluate: bool = True) -> List[MaxpathError]:
+    """Every problem in one scene file (not just the first); an empty list means valid: the file
+    reads, and (``evaluate``) its evaluation over its range refuses no frame, as a bake's would
+    (:func:`maxpath.evaluation.check`: the same checks the bake runs)."""
     path = os.fspath(path)
     ctx = BuildContext(strict=strict, limits=limits, collect=[])
     try:
@@ -138,9 +141,16 @@ def validate_file(path: str, strict: bool = True, limits: Limits = Limits()) -> 
             _not_a_scene(data, ext)
         except SceneError as e:
             raise e.with_file(path) from None
-        loads_scene(data, ext, file=path, ctx=ctx)
+        scene = loads_scene(data, ext, file=path, ctx=ctx)
     except Consequence:  # follows from problems recorded already
         return list(ctx.collect or [])
     except SceneError as e:
-        return list(ctx.collect or []) + [e]
-    return list(ctx.collect or [])
+        return [*(ctx.collect or []), e]
+    if ctx.collect or not evaluate:
+        return list(ctx.collect or [])
+    from ..evaluation import check  # lazy: the evaluator
+    try:
+        check(scene)
+    except MaxpathError as e:
+        return [e]
+    return []

@@ -170,7 +170,8 @@ def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
         written = t * fps + first
         at = (float(scene["first"]) + (written - first) / step * float(scene["step"])
               if scene is not None else written)
-        tracks[labels.get(i) or node.get("name", f"node{i}")] = Track(at, pos, rot)
+        name = labels[i] if i in labels else node.get("name")  # "" is a name too
+        tracks[name if isinstance(name, str) else f"node{i}"] = Track(at, pos, rot)
     # float32 seconds: a frame is known to a few float32 steps of the longest time
     longest = max((float(np.abs(tr.frames - first).max()) for tr in tracks.values()), default=0.0)
     rate = float(scene["fps"]) if scene is not None else fps

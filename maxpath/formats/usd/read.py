@@ -76,7 +76,10 @@ def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
             times = sorted({t for op in ops for t in op.GetAttr().GetTimeSamples()})
             if not times:
                 continue
-        name = names.get(prim) or prim.GetCustomDataByKey("maxpath:sourceName") or prim.GetName()
+        name = names.get(prim)
+        if name is None:  # the 3ds Max name as written ("" is a name too), else the prim's
+            source = prim.GetCustomDataByKey("maxpath:sourceName")
+            name = source if isinstance(source, str) else prim.GetName()
         mats = np.array([np.array(_cache(caches, t).GetLocalToWorldTransform(prim)) for t in times])
         pos, lin = output_to_world(mats[:, 3, :3], mats[:, :3, :3], basis)
         _, rot, _ = split_rows(lin)
