@@ -580,8 +580,11 @@ def print_diff(result, as_json: bool):
               help="Compare only this object or computed node (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.option("--lenient", is_flag=True, help="Unknown scene fields are warnings.")
+@click.option("--html", "html_report", type=click.Path(dir_okay=False), metavar="REPORT.html",
+              help="Also write an offline page (as maxpath view's): both motions in one view, a plot "
+                   "per object of the differences, the worst frame, the verdict.")
 @verbosity_options
-def diff(a, b, pos_tol, rot_tol_deg, frames, objects, as_json, lenient, quiet, verbose, **kw):
+def diff(a, b, pos_tol, rot_tol_deg, frames, objects, as_json, lenient, quiet, verbose, html_report, **kw):
     """Compare two baked motions: scenes, USD or glTF files, in any combination.
 
     Objects are matched by source name, q and -q are the same rotation, glTF is read back into
@@ -593,6 +596,9 @@ def diff(a, b, pos_tol, rot_tol_deg, frames, objects, as_json, lenient, quiet, v
     rng = parse_frames(frames)
     fr = None if rng is None else frame_range(*rng)
     limits = limits_from(kw)
+    if html_report:
+        from .view.page import check_page_target  # lazy: numpy
+        check_page_target(html_report, [a, b])
     tracks_a = load_tracks(_existing(a), fr, lenient, limits)
     tracks_b = load_tracks(_existing(b), fr, lenient, limits)
     for w in tracks_a.warnings + tracks_b.warnings:
@@ -607,7 +613,13 @@ def diff(a, b, pos_tol, rot_tol_deg, frames, objects, as_json, lenient, quiet, v
     scene_units = [t.meters_per_unit for t, p in ((tracks_a, a), (tracks_b, b))
                    if p.lower().endswith((".json", ".xml"))]
     units = scene_units[0] if scene_units else None
-    print_diff(compare(tracks_a, tracks_b, pos_tol, rot_tol_deg, units=units), as_json)
+    result = compare(tracks_a, tracks_b, pos_tol, rot_tol_deg, units=units)
+    if html_report:
+        from .atomic import write_bytes_atomic
+        from .view.page import diff_report
+        write_bytes_atomic(html_report, diff_report(a, b, result, rng, not lenient, limits))
+        info(f"wrote {html_report}")
+    print_diff(result, as_json)
 
 
 def _existing(path):

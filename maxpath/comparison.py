@@ -35,6 +35,10 @@ class ObjectDiff:
     worst_rotation_frame: Optional[float] = None
     frames_past_tolerance: int = 0
     frames_outside_the_other: int = 0  # frames of one side beyond the other side's range
+    # at each frame compared (A's frame numbers): the position and rotation differences (plots)
+    frames: Optional[np.ndarray] = field(default=None, repr=False, compare=False)
+    position_errors: Optional[np.ndarray] = field(default=None, repr=False, compare=False)
+    rotation_errors_deg: Optional[np.ndarray] = field(default=None, repr=False, compare=False)
 
     @property
     def ok(self) -> bool:
@@ -60,6 +64,23 @@ class DiffResult:
     @property
     def ok(self) -> bool:
         return not self.only_in_a and not self.only_in_b and all(o.ok for o in self.objects)
+
+    def worst(self) -> Optional[Tuple[str, float, str]]:
+        """(object, frame, what) of the largest difference against its tolerance, or None
+        when nothing was compared."""
+        best: Optional[Tuple[float, str, float, str]] = None
+        for o in self.objects:
+            for err, tol, frame, what in (
+                    (o.max_position_error, self.pos_tol, o.worst_position_frame,
+                     f"position differs by {o.max_position_error:.6g} units"),
+                    (o.max_rotation_error_deg, self.rot_tol_deg, o.worst_rotation_frame,
+                     f"rotation differs by {o.max_rotation_error_deg:.6g} deg")):
+                if frame is None:
+                    continue
+                ratio = err / tol if tol > 0 else (float("inf") if err > 0 else 0.0)
+                if best is None or ratio > best[0]:
+                    best = (ratio, o.name, frame, what)
+        return None if best is None else best[1:]
 
     def table(self) -> str:
         lines = [f"A: {self.a}", f"B: {self.b}",
@@ -171,7 +192,7 @@ def compare(a: TrackSet, b: TrackSet, pos_tol: float = DEFAULT_POS_TOL,
         objects.append(ObjectDiff(name, len(ia), float(pe.max()) if len(pe) else 0.0,
                                   float(re.max()) if len(re) else 0.0,
                                   float(track_a.frames[ia[bad[0]]]) if len(bad) else None, only_a, only_b,
-                                  wp, wr, int(len(bad)), outside))
+                                  wp, wr, int(len(bad)), outside, track_a.frames[ia], pe, re))
     return DiffResult(a.label, b.label, pos_tol, rot_tol_deg, units, objects,
                       [n for n in a.tracks if n not in b.tracks],
                       [n for n in b.tracks if n not in a.tracks], rates=rates)

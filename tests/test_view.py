@@ -134,3 +134,25 @@ def test_the_installed_bundle_is_built_from_these_sources():
     lic = open(os.path.join(bundle.ASSETS, bundle.LICENSES), encoding="utf-8").read()
     pins = json.load(open(os.path.join(ROOT, "viewer", "package.json")))["dependencies"]
     assert f"three.js {pins['three']}" in lic and "MIT License" in lic
+
+
+def test_diff_html_writes_a_report_beside_the_verdict(tmp_path):
+    glb, usd = tmp_path / "q.glb", tmp_path / "q.usda"
+    assert run("bake", QUICK, "-o", glb).exit_code == 0
+    assert run("bake", QUICK, "-o", usd).exit_code == 0
+    report = tmp_path / "same.html"
+    r = run("diff", QUICK, glb, "--html", report)
+    assert r.exit_code == 0, r.output
+    text = report.read_text("utf-8")
+    assert "same within tolerance" in text and '"ok":true' in text
+    # the scene is baked as bake would: the page holds the same .glb twice (A, B)
+    assert embedded_glbs(report.read_bytes()) == [glb.read_bytes(), glb.read_bytes()]
+    # a USD side is compared, not drawn
+    r = run("diff", usd, glb, "--html", tmp_path / "usd.html")
+    assert r.exit_code == 0, r.output
+    assert embedded_glbs((tmp_path / "usd.html").read_bytes()) == [glb.read_bytes()]
+    assert "a USD side is compared" in (tmp_path / "usd.html").read_text("utf-8")
+    # refused before any work: not an .html, or an input
+    one_line_error(run("diff", QUICK, glb, "--html", tmp_path / "r.txt"), "HTML")
+    one_line_error(run("diff", QUICK, glb, "--html", glb), "name it .html")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["q.glb", "q.usda", "same.html", "usd.html"]

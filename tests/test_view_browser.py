@@ -200,3 +200,37 @@ def test_a_pipeline_reads_check_with_dump_dom(pages, tmp_path):
     assert m, out.stdout[-500:]
     check = json.loads(html.unescape(m.group(1)))
     assert check["done"] is True and len(check["frames"]) == 301 and list(check["fov"]) == ["WalkCam"]
+
+
+def test_diff_html_shows_the_worst_frame_the_cli_reports(tmp_path):
+    """Two motions that differ (a knot moved): the report's worst frame is the one `diff` reports
+    for the largest difference against its tolerance; one click sets the view there."""
+    tree = json.load(open(os.path.join(ROOT, "samples", "quickstart.json")))
+    knot = tree["shapes"][0]["splines"][0]["knots"][1]
+    for key in ("point", "in", "out"):
+        knot[key][1] += 4.0
+    b_scene = tmp_path / "moved.json"
+    b_scene.write_text(json.dumps(tree))
+    b = tmp_path / "moved.glb"
+    assert run("bake", b_scene, "-o", b).exit_code == 0
+    a = os.path.join(ROOT, "samples", "quickstart.json")
+    report = tmp_path / "report.html"
+    r = run("diff", a, b, "--html", report, "--json")
+    assert r.exit_code == 1, r.output
+    cli = json.loads(r.stdout)
+    candidates = [(o["max_position_error"] / cli["pos_tol"], o["worst_position_frame"], o["name"])
+                  for o in cli["objects"]] + \
+                 [(o["max_rotation_error_deg"] / cli["rot_tol_deg"], o["worst_rotation_frame"], o["name"])
+                  for o in cli["objects"]]
+    _, frame, name = max(candidates)
+    assert 0 < frame < 100
+    shots = os.environ.get("MAXPATH_SCREENSHOTS") or str(tmp_path)
+    os.makedirs(shots, exist_ok=True)
+    (res,) = play([{"page": str(report), "steps": [{"frame": 0}, {"worst": True},
+                                                   {"screenshot": os.path.join(shots, "view-diff.png")}]}])
+    start, worst = res["states"]
+    assert start["frame"] == 0
+    assert worst["frame"] == frame and worst["selected"] == [name, name]  # A's and B's
+    # the verdict and the table as diff prints them
+    text = report.read_text("utf-8")
+    assert "DIFFERENT" in text and "tolerances: position 0.001 units" in text

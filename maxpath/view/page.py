@@ -88,6 +88,8 @@ button:hover { background: #353a43; }
 #maxpath-diff figure { margin: 6px 0; } #maxpath-diff figcaption { font-size: 11px; color: #aab; }
 #maxpath-diff canvas { width: 100%; cursor: pointer; border: 1px solid #333; }
 #maxpath-worst { margin: 4px 0; }
+#maxpath-table { font-size: 10px; overflow: auto; background: #15171b; padding: 4px; }
+#maxpath-app.diff { grid-template-columns: 440px 1fr; }
 .keys { color: #889; font-size: 11px; }
 label { white-space: nowrap; }
 """
@@ -116,6 +118,7 @@ BODY = """<div id="maxpath-app">
     <div id="maxpath-tolerances"></div>
     <button id="maxpath-worst"></button>
     <div id="maxpath-plots"></div>
+    <pre id="maxpath-table"></pre>
   </div>
   <h2>Objects</h2>
   <ul id="maxpath-objects"></ul>
@@ -256,24 +259,47 @@ def file_page(path: str) -> bytes:
     return render_page([("", data)], meta)
 
 
-def diff_page(sides: Sequence[Tuple[str, bytes]], result, series, worst, verdict: str) -> bytes:
-    """The diff report: both motions (A, B) in one view, a plot per object of the position and
-    rotation difference over the frames, the worst frame, the tolerances and the verdict."""
-    objects = [{"name": name, "frames": [float(f) for f in fr], "position": [float(v) for v in pe],
-                "rotation": [float(v) for v in re]} for name, fr, pe, re in series]
-    diff = {"ok": result.ok, "verdict": verdict, "pos_tol": result.pos_tol, "rot_tol_deg": result.rot_tol_deg,
-            "units": unit_name(result.units),
+def diff_page(sides: Sequence[Tuple[str, bytes]], result) -> bytes:
+    """The diff report: both motions (``sides``: label, .glb) in one view, a plot per object of
+    the position and rotation difference over the frames, the worst frame, the tolerances and
+    the verdict as ``diff`` prints them."""
+    objects = [{"name": o.name, "frames": [float(f) for f in o.frames],
+                "position": [float(v) for v in o.position_errors],
+                "rotation": [float(v) for v in o.rotation_errors_deg]}
+               for o in result.objects if o.frames is not None]
+    worst = result.worst()
+    table = result.table()
+    diff = {"ok": result.ok, "verdict": table.rstrip().splitlines()[-1], "table": table,
+            "pos_tol": result.pos_tol, "rot_tol_deg": result.rot_tol_deg, "units": unit_name(result.units),
             "tolerances": f"tolerances: position {result.pos_tol:g} units ({result.units:g} m per unit), "
                           f"rotation {result.rot_tol_deg:g} deg",
-            "worst": worst, "objects": objects, "a": result.a, "b": result.b}
-    about = [f"A: {result.a}", f"B: {result.b}"]
+            "worst": None if worst is None else {"object": worst[0], "frame": worst[1], "what": worst[2]},
+            "objects": objects, "a": result.a, "b": result.b}
+    about = [f"A: {result.a} (blue)", f"B: {result.b} (orange)"]
     shown = [label for label, _ in sides]
     if len(shown) < 2:
-        about.append("only " + (", ".join(shown) or "neither side") + " can be drawn (a USD side is "
-                     "compared, not drawn)")
-    meta = _meta(f"diff {os.path.basename(result.a)} {os.path.basename(result.b)}", [], result.units, about)
+        about.append("drawn: " + (", ".join(shown) or "neither side") + " (a USD side is compared, "
+                     "not drawn)")
+    meta = _meta(f"diff: {os.path.basename(result.a)} and {os.path.basename(result.b)}", [], result.units,
+                 about)
+    meta["units"].update({"meters_per_unit": result.units, "name": unit_name(result.units)})
     meta["diff"] = diff
     return render_page(list(sides), meta)
+
+
+def diff_report(a: str, b: str, result, frames, strict: bool, limits) -> bytes:
+    """``maxpath diff A B --html``: each side that is a scene baked to a .glb in memory (at the
+    compared frames), a glTF file as one .glb; a USD side is compared, not drawn."""
+    from ..options import BakeOptions, FrameOptions
+    from ..readers import load_scene
+    sides = []
+    for label, path in (("A", a), ("B", b)):
+        if is_gltf(path):
+            sides.append((label, file_glb(path)))
+        elif path.lower().endswith((".json", ".xml")):
+            scene = load_scene(path, strict=strict, limits=limits)
+            sides.append((label, glb_bytes(scene, BakeOptions(frames=FrameOptions(range=frames)))[0]))
+    return diff_page(sides, result)
 
 
 PAGE_EXTENSIONS = (".html", ".htm")

@@ -689,6 +689,8 @@ function plotDiff(viewer, diff) {
   const host = $('maxpath-diff');
   if (!host || !diff) return;
   host.hidden = false;
+  $('maxpath-app').classList.add('diff');
+  viewer.resize();
   $('maxpath-verdict').textContent = diff.verdict;
   $('maxpath-verdict').className = diff.ok ? 'ok' : 'bad';
   $('maxpath-tolerances').textContent = diff.tolerances;
@@ -704,7 +706,8 @@ function plotDiff(viewer, diff) {
   for (const obj of diff.objects) {
     const fig = document.createElement('figure');
     const cap = document.createElement('figcaption');
-    cap.textContent = `${obj.name}: position (${diff.units}) and rotation (degrees) difference`;
+    cap.textContent = `${obj.name}: position (${diff.units}, green) and rotation (degrees, pink) ` +
+      'difference of B from A over the frames, the tolerance dashed; click to go to a frame';
     const canvas = document.createElement('canvas');
     canvas.width = 520;
     canvas.height = 120;
@@ -725,7 +728,7 @@ function drawPlot(canvas, obj, diff) {
   const W = canvas.width, H = canvas.height, pad = 4;
   g.fillStyle = '#15171b';
   g.fillRect(0, 0, W, H);
-  const series = [[obj.position, diff.pos_tol, '#4fc3f7'], [obj.rotation, diff.rot_tol_deg, '#ffb74d']];
+  const series = [[obj.position, diff.pos_tol, '#81c784'], [obj.rotation, diff.rot_tol_deg, '#f06292']];
   series.forEach(([values, tol, color], s) => {
     const top = s * (H / 2) + pad, h = H / 2 - 2 * pad;
     const max = Math.max(tol * 1.5, ...values) || 1;
@@ -744,8 +747,15 @@ function drawPlot(canvas, obj, diff) {
     g.stroke();
     g.fillStyle = '#aaa';
     g.font = '10px sans-serif';
-    g.fillText(`max ${max.toPrecision(3)}`, 4, top + 10);
+    g.fillText(`${s ? 'rotation' : 'position'}: max ${max.toPrecision(3)}${s ? ' deg' : ''}`, 4, top + 10);
   });
+  if (diff.worst && diff.worst.object === obj.name && obj.frames.length > 1) {
+    // the worst frame, where one click on the button above goes
+    const k = obj.frames.findIndex((f) => f === diff.worst.frame);
+    const x = (k / (obj.frames.length - 1)) * W;
+    g.strokeStyle = '#ff5252';
+    g.beginPath(); g.moveTo(x, 0); g.lineTo(x, H); g.stroke();
+  }
 }
 
 Viewer.prototype.goToFrame = function goToFrame(frame, name) {
