@@ -182,7 +182,7 @@ struct MaxpathExporter
     ),
 
     fn jsonBool b = (if b then "true" else "false"),
-    fn put s = (format "%" s to:out),
+    fn emit s = (format "%" s to:out),
     fn putNum v = (format "%" (fmtNum v) to:out),
     fn putP3 p = (format "[%, %, %]" (fmtNum p.x) (fmtNum p.y) (fmtNum p.z) to:out),
     fn putM3 m = (
@@ -291,7 +291,7 @@ struct MaxpathExporter
         if not animated then (putM3 m0; return false)
         sampledHead "matrices" startF
         for i = 1 to mats.count do (sep i; putM3 mats[i])
-        put "]}"
+        emit "]}"
         true
     ),
 
@@ -348,7 +348,7 @@ struct MaxpathExporter
         local f1 = if last == undefined then endF else last
         sampledHead "values" f0
         for f = f0 to f1 do (sep (f - f0 + 1); putNum (valueAt src (f as time)))
-        put "]}"
+        emit "]}"
     ),
 
     fn putKeyedCurve ctrl src = (
@@ -378,16 +378,16 @@ struct MaxpathExporter
                     format ", \"in_tangent_length\": %" (fmtNum k.inTangentLength) to:out
                 if i < n and k.outTangentType == #custom and k.outTangentLength >= 0 then
                     format ", \"out_tangent_length\": %" (fmtNum k.outTangentLength) to:out
-                if k.freeHandle then put ", \"free_handle\": true"
-                if k.constantVelocity then put ", \"constant_velocity\": true"
+                if k.freeHandle then emit ", \"free_handle\": true"
+                if k.constantVelocity then emit ", \"constant_velocity\": true"
             )
             if cls == TCB_Float then (
                 format ", \"tension\": %, \"continuity\": %, \"bias\": %" (fmtNum k.tension) (fmtNum k.continuity) (fmtNum k.bias) to:out
                 format ", \"ease_to\": %, \"ease_from\": %" (fmtNum k.easeTo) (fmtNum k.easeFrom) to:out
             )
-            put "}"
+            emit "}"
         )
-        put "]"
+        emit "]"
         local before = getBeforeORT ctrl
         local after = getAfterORT ctrl
         if before != #constant then format ", \"ort_before\": \"%\"" (ortName before) to:out
@@ -395,7 +395,7 @@ struct MaxpathExporter
         local r = getTimeRange ctrl
         if r.start != ctrl.keys[1].time or r.end != ctrl.keys[n].time then
             format ", \"range\": [%, %]" (fmtNum (frameOf r.start)) (fmtNum (frameOf r.end)) to:out
-        put "}"
+        emit "}"
     ),
 
     -- a float track: a constant when it has no controller or no keys, keys when they can be
@@ -421,7 +421,7 @@ struct MaxpathExporter
         if not animated then (putP3 vs[1]; return false)
         sampledHead "vectors" startF
         for i = 1 to vs.count do (sep i; putP3 vs[i])
-        put "]}"
+        emit "]}"
         true
     ),
 
@@ -444,7 +444,7 @@ struct MaxpathExporter
         raiseVersion 2
         sampledHead "quaternions" startF
         for i = 1 to qs.count do (sep i; putQuat qs[i])
-        put "]}"
+        emit "]}"
     ),
 
     -- the world rotation relative to the parent, per frame: the fallback for rotation
@@ -461,7 +461,7 @@ struct MaxpathExporter
             sep i
             putQuat m.rotationpart
         )
-        put "]}"
+        emit "]}"
     ),
 
     -- the position relative to the parent, per frame: the fallback for position controllers the
@@ -477,7 +477,7 @@ struct MaxpathExporter
             sep i
             putP3 m.translation
         )
-        put "]}"
+        emit "]}"
     ),
 
     -- --- shapes ------------------------------------------------------------------------------
@@ -841,7 +841,7 @@ struct MaxpathExporter
     fn putLookAt obj la = (
         raiseVersion 4
         local label = (nodeName obj) + " look-at"
-        put "{\"targets\": ["
+        emit "{\"targets\": ["
         local written = 0
         for i = 1 to la.getNumTargets() do (
             local tgt = la.getNode i
@@ -851,7 +851,7 @@ struct MaxpathExporter
             sep written
             format "{\"node\": %, \"weight\": " (jsonStr (requireNode tgt)) to:out
             putFloatTrack (weightController la i) #(#weight, la, i)
-            put "}"
+            emit "}"
         )
         if written == 0 then throw (label + ": the LookAt_Constraint has no target")
         format "], \"target_axis\": \"%\", \"target_axis_flip\": %" (axisName la.target_axis) (jsonBool la.target_axisFlip) to:out
@@ -872,15 +872,15 @@ struct MaxpathExporter
         format "{\"target\": %, \"axis\": \"%\", \"flip\": %" (jsonStr (requireNode tgt)) (axisName c.axis) (jsonBool c.flip) to:out
         format ", \"use_target_as_up\": %" (jsonBool c.UseTargetAsUpNode) to:out
         gathering = (nodeName n) + " roll"
-        put ", \"roll\": "
+        emit ", \"roll\": "
         putFloatTrack (try (c.roll_angle.controller) catch (undefined)) #(#roll, c)
         gathering = (nodeName n) + " position"
-        put ", \"position\": "
+        emit ", \"position\": "
         putVectorSource n.position.controller
         gathering = (nodeName n) + " scale"
-        put ", \"scale\": "
+        emit ", \"scale\": "
         putVectorSource n.scale.controller
-        put "}"
+        emit "}"
     ),
 
     -- --- cameras -------------------------------------------------------------------------------
@@ -902,7 +902,7 @@ struct MaxpathExporter
         if not animated then return putNum vals[1]
         sampledHead "values" startF
         for i = 1 to vals.count do (sep i; putNum vals[i])
-        put "]}"
+        emit "]}"
     ),
 
     -- a Physical camera's horizontal field of view at t from its lens: film width and focal
@@ -930,7 +930,7 @@ struct MaxpathExporter
         raiseVersion 2
         local kind = cameraKind cam
         local label = nodeName cam
-        put "{\"fov\": "
+        emit "{\"fov\": "
         case kind of (
             #physical: (
                 if cam.specify_fov then putFloatTrack (try (cam.fov.controller) catch (undefined)) #(#fov, cam)
@@ -963,7 +963,7 @@ struct MaxpathExporter
             )
             if moves then note (label + ": its clipping planes are animated; the format holds those of frame " + (startF as string))
         )
-        put "}"
+        emit "}"
     ),
 
     -- --- reference blocks ------------------------------------------------------------------------
@@ -974,35 +974,35 @@ struct MaxpathExporter
     fn putReference n = (
         gathering = (nodeName n) + " reference"
         local ws = worldsOf n
-        put ", \"reference\": {\"times\": ["
+        emit ", \"reference\": {\"times\": ["
         for f = startF to endF do (sep (f - startF + 1); putNum f)
-        put "], \"transforms\": ["
+        emit "], \"transforms\": ["
         for i = 1 to ws.count do (sep i; putM3 ws[i])
-        put "]"
+        emit "]"
         if isCamera n then (
             raiseVersion 4
             local kind = cameraKind n
             local fovs = try (for f = startF to endF collect (at time (f as time) n.fov)) catch (undefined)
             if fovs != undefined then (
-                put ", \"fov\": ["
+                emit ", \"fov\": ["
                 for i = 1 to fovs.count do (sep i; putNum fovs[i])
-                put "]"
+                emit "]"
             )
             local aspect = getRendImageAspect()
-            put ", \"aspect\": ["
+            emit ", \"aspect\": ["
             for f = startF to endF do (sep (f - startF + 1); putNum aspect)
-            put "]"
+            emit "]"
             -- manual clipping at every frame, or none written
             local clips = for f = startF to endF collect (clipAt n kind (f as time))
             if findItem clips undefined == 0 then (
-                put ", \"near\": ["
+                emit ", \"near\": ["
                 for i = 1 to clips.count do (sep i; putNum clips[i][1])
-                put "], \"far\": ["
+                emit "], \"far\": ["
                 for i = 1 to clips.count do (sep i; putNum clips[i][2])
-                put "]"
+                emit "]"
             )
         )
-        put "}"
+        emit "}"
     ),
 
     -- --- positions and rotations of an object ----------------------------------------------------
@@ -1011,7 +1011,7 @@ struct MaxpathExporter
     -- translation unknown #(layer, kind, frame, |c|) or undefined
     fn putPathConstraint obj pc layer follow unknown = (
         local label = (nodeName obj) + (if layer > 0 then " layer " + (layer as string) else "")
-        put "{\"paths\": ["
+        emit "{\"paths\": ["
         local written = 0
         for i = 1 to pc.getNumTargets() do (
             local shp = pc.getNode i
@@ -1021,17 +1021,17 @@ struct MaxpathExporter
             sep written
             format "{\"shape\": %, \"weight\": " (jsonStr (nodeName shp)) to:out
             putFloatTrack (weightController pc i) #(#weight, pc, i)
-            put "}"
+            emit "}"
         )
         gathering = label + " percent"
-        put "], \"percent\": "
+        emit "], \"percent\": "
         putFloatTrack pc.percent.controller #(#percent, pc)
         format ", \"follow\": %, \"bank\": %" (jsonBool (pc.follow and follow)) (jsonBool pc.bank) to:out
         gathering = label + " bank amount"
-        put ", \"bank_amount\": "
+        emit ", \"bank_amount\": "
         putFloatTrack pc.bankAmount.controller #(#bankAmount, pc)
         gathering = label + " smoothness"
-        put ", \"smoothness\": "
+        emit ", \"smoothness\": "
         putFloatTrack pc.smoothness.controller #(#smoothness, pc)
         format ", \"allow_upside_down\": %, \"constant_velocity\": %" (jsonBool pc.allowUpsideDown) (jsonBool pc.constantVel) to:out
         format ", \"loop\": %, \"relative\": %" (jsonBool pc.loop) (jsonBool pc.relative) to:out
@@ -1039,8 +1039,8 @@ struct MaxpathExporter
         -- where no frame of the range applies it, the origin (it changes nothing then)
         if pc.relative then (
             local solved = unknown != undefined and unknown[1] == layer and unknown[2] == #relative
-            if solved then (raiseVersion 4; put ", \"relative_offset\": \"anchor\"")
-            else put ", \"relative_offset\": [0, 0, 0]"
+            if solved then (raiseVersion 4; emit ", \"relative_offset\": \"anchor\"")
+            else emit ", \"relative_offset\": [0, 0, 0]"
         )
         format ", \"axis\": \"%\", \"flip\": %}" (axisName pc.axis) (jsonBool pc.axisFlip) to:out
     ),
@@ -1049,7 +1049,7 @@ struct MaxpathExporter
     fn putBase layer unknown = (
         if unknown != undefined and unknown[1] == layer and unknown[2] == #base then (
             raiseVersion 4
-            put ", \"base_position\": \"anchor\""
+            emit ", \"base_position\": \"anchor\""
         )
     ),
 
@@ -1058,7 +1058,7 @@ struct MaxpathExporter
         local unknown = plan[2]
         case plan[1] of (
             #path: (
-                put ", \"path_constraint\": "
+                emit ", \"path_constraint\": "
                 putPathConstraint obj c 0 follow unknown
                 putBase 0 unknown
             )
@@ -1072,22 +1072,22 @@ struct MaxpathExporter
                     format "{\"name\": %, \"weight\": " (jsonStr (c.getName i)) to:out
                     putFloatTrack (weightController c i) #(#weight, c, i) coverZero:c.average
                     if classOf sub == Path_Constraint then (
-                        put ", \"path_constraint\": "
+                        emit ", \"path_constraint\": "
                         putPathConstraint obj sub i follow unknown
                         putBase i unknown
-                        put "}"
+                        emit "}"
                     ) else (
-                        put ", \"position\": "
+                        emit ", \"position\": "
                         putVectorSource sub
-                        put "}"
+                        emit "}"
                     )
                 )
-                put "]}"
+                emit "]}"
             )
             #offset: (
                 raiseVersion 3
                 gathering = (nodeName obj) + " position"
-                put ", \"position\": "
+                emit ", \"position\": "
                 putVectorSource c
             )
             default: (
@@ -1095,7 +1095,7 @@ struct MaxpathExporter
                 -- nested list
                 note ((nodeName obj) + ": its position controller (" + ((classOf c) as string) + ") holds a layer the format does not have: its position and rotation relative to the parent are sampled per frame")
                 gathering = (nodeName obj) + " position"
-                put ", \"position\": "
+                emit ", \"position\": "
                 putSampledLocalPosition obj
             )
         )
@@ -1107,8 +1107,8 @@ struct MaxpathExporter
         local c = rotationController obj
         gathering = (nodeName obj) + " rotation"
         case plan[1] of (
-            #value: (put ", \"local_rotation\": "; putQuatSource c; true)
-            #lookAt: (put ", \"look_at\": "; putLookAt obj c; true)
+            #value: (emit ", \"local_rotation\": "; putQuatSource c; true)
+            #lookAt: (emit ", \"look_at\": "; putLookAt obj c; true)
             #list: (
                 raiseVersion 3
                 format ", \"rotation_list\": {\"average\": %, \"layers\": [" (jsonBool c.average) to:out
@@ -1120,16 +1120,16 @@ struct MaxpathExporter
                     -- a look-at layer's weight is a constant (planRotation checked it)
                     if i == plan[2] then putNum (at time (startF as time) c.weight[i])
                     else putFloatTrack (weightController c i) #(#weight, c, i)
-                    if classOf sub == LookAt_Constraint then (put ", \"look_at\": "; putLookAt obj sub)
-                    else (put ", \"rotation\": "; putQuatSource sub)
-                    put "}"
+                    if classOf sub == LookAt_Constraint then (emit ", \"look_at\": "; putLookAt obj sub)
+                    else (emit ", \"rotation\": "; putQuatSource sub)
+                    emit "}"
                 )
-                put "]}"
+                emit "]}"
                 true
             )
             default: (
                 note ((nodeName obj) + ": its rotation is sampled per frame, with the path's Follow off (" + plan[2] + ": not in the format)")
-                put ", \"local_rotation\": "
+                emit ", \"local_rotation\": "
                 putSampledWorldRotation obj
                 false
             )
@@ -1147,7 +1147,7 @@ struct MaxpathExporter
             format ", \"parent\": %" (jsonStr (nodeName obj.parent)) to:out
             if not (inheritsAll obj) then (
                 raiseVersion 3
-                put ", \"inherit\": "
+                emit ", \"inherit\": "
                 putInherit obj
             )
             if legacyLookAt obj then (
@@ -1156,27 +1156,27 @@ struct MaxpathExporter
                     note (label + ": a Target camera or light on a path under a scaled parent: its rotation is sampled relative to the parent, whose scale the bake applies and 3ds Max's LookAt controller does not")
             )
         )
-        if isCamera obj then (put ", \"camera\": "; putCamera obj)
+        if isCamera obj then (emit ", \"camera\": "; putCamera obj)
         local follow = putRotation obj plan[2]
         gathering = label + " scale"
-        put ", \"local_scale\": "
+        emit ", \"local_scale\": "
         if putVectorSource obj.scale.controller then raiseVersion 2
         putPosition obj plan[1] follow
         if plan[3].count > 0 then (
             raiseVersion 4
             local ws = worldsOf obj
-            put ", \"anchors\": ["
+            emit ", \"anchors\": ["
             for i = 1 to plan[3].count do (
                 local f = plan[3][i]
                 sep i
                 format "{\"time\": %, \"transform\": " (fmtNum f) to:out
                 putM3 ws[f - startF + 1]
-                put "}"
+                emit "}"
             )
-            put "]"
+            emit "]"
         )
         if writeReferences then putReference obj
-        put "}"
+        emit "}"
     ),
 
     -- --- nodes ---------------------------------------------------------------------------------
@@ -1191,7 +1191,7 @@ struct MaxpathExporter
         case kind of (
             #local: (
                 raiseVersion 3
-                put ", \"local_transform\": "
+                emit ", \"local_transform\": "
                 if inheritsAll n then (
                     local ws = worldsOf n
                     local ps = worldsOf p
@@ -1199,20 +1199,20 @@ struct MaxpathExporter
                 ) else (
                     -- relative to the parent with some flag off: the transform controller's value
                     putMatrices (for f = startF to endF collect (at time (f as time) n.transform.controller.value))
-                    put ", \"inherit\": "
+                    emit ", \"inherit\": "
                     putInherit n
                 )
             )
-            #lookat: (put ", \"look_at_controller\": "; putLookAtController n)
+            #lookat: (emit ", \"look_at_controller\": "; putLookAtController n)
             default: (
                 raiseVersion 2
-                put ", \"transform\": "
+                emit ", \"transform\": "
                 putMatrices (worldsOf n)
             )
         )
-        if isCamera n then (put ", \"camera\": "; putCamera n)
+        if isCamera n then (emit ", \"camera\": "; putCamera n)
         if kind != #world and writeReferences then putReference n
-        put "}"
+        emit "}"
     ),
 
     -- --- the whole file ----------------------------------------------------------------------
@@ -1347,34 +1347,34 @@ struct MaxpathExporter
             note ("the frame rate " + (frameRate as string) + " does not divide 4800 ticks: 3ds Max's frames last " + (TicksPerFrame as string) + " ticks, written as " + (fmtNum fps) + " fps")
         format "{\"units\": {\"meters_per_unit\": %},\n" (fmtNum (metersPerUnit())) to:out
         format " \"time\": {\"fps\": %, \"start\": %, \"end\": %},\n" (fmtNum fps) (fmtNum startF) (fmtNum endF) to:out
-        put " \"shapes\": [\n"
+        emit " \"shapes\": [\n"
         for i = 1 to shapes.count do (
-            if i > 1 then put ",\n"
+            if i > 1 then emit ",\n"
             putShape shapes[i]
             progressStep()
         )
-        put "\n ],\n \"objects\": [\n"
+        emit "\n ],\n \"objects\": [\n"
         for i = 1 to objectNodes.count do (
-            if i > 1 then put ",\n"
+            if i > 1 then emit ",\n"
             putObject objectNodes[i] objectPlans[i]
             progressStep()
         )
-        put "\n ]"
+        emit "\n ]"
         if plainNodes.count > 0 then (
             raiseVersion 2
-            put ",\n \"nodes\": [\n"
+            emit ",\n \"nodes\": [\n"
             local j = 1
             while j <= plainNodes.count do (
-                if j > 1 then put ",\n"
+                if j > 1 then emit ",\n"
                 putPlainNode plainNodes[j] plainKinds[j]
                 progressStep()
                 j += 1
             )
-            put "\n ]"
+            emit "\n ]"
         )
         format ",\n \"source\": {\"application\": %, \"file\": %, \"exported\": %, \"exporter\": %" (jsonStr (applicationName())) (jsonStr (maxFilePath + maxFileName)) (jsonStr (exportedAt())) (jsonStr exporterName) to:out
-        put ", \"warnings\": ["
-        for i = 1 to warnings.count do (sep i; put (jsonStr warnings[i]))
+        emit ", \"warnings\": ["
+        for i = 1 to warnings.count do (sep i; emit (jsonStr warnings[i]))
         format "]%},\n" extraSource to:out
         format " \"maxpath\": %\n}\n" version to:out
     ),
