@@ -551,7 +551,7 @@ def view(source, output, onto, map_file, frames, substeps, objects, lenient, qui
 
 @main.command()
 def schema():
-    """Print the JSON Schema of the scene format (versions 1, 2 and 3), for exporter writers."""
+    """Print the JSON Schema of the scene format (versions 1 to 4), for exporter writers."""
     from importlib.resources import files  # lazy: it imports tempfile, shutil and more
     click.echo(files("maxpath").joinpath("scene.schema.json").read_text(encoding="utf-8"), nl=False)
 

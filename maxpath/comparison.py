@@ -50,6 +50,32 @@ class ObjectDiff:
 
 
 @dataclass
+class CameraDiff:
+    """One camera value 3ds Max reported (a reference's ``fov``, ``aspect``, ``near``, ``far``,
+    format version 4) against the evaluation's, over the reference's frames."""
+    name: str
+    field: str
+    frames_compared: int
+    max_error: float
+    tolerance: float
+    first_frame_past_tolerance: Optional[float] = None
+    reference: Optional[float] = None   # 3ds Max's value at that frame
+    evaluated: Optional[float] = None   # maxpath's (NaN: maxpath has none, e.g. no clipping planes)
+
+    @property
+    def ok(self) -> bool:
+        return self.first_frame_past_tolerance is None
+
+    def line(self) -> str:
+        out = (f"{self.name}: camera {self.field}: {self.frames_compared} frames, max error "
+               f"{self.max_error:.6g} (tolerance {self.tolerance:g})")
+        if not self.ok:
+            out += (f"; differs at frame {self.first_frame_past_tolerance:g}: 3ds Max {self.reference:.9g}, "
+                    f"maxpath {self.evaluated:.9g}")
+        return out
+
+
+@dataclass
 class DiffResult:
     a: str
     b: str
@@ -60,10 +86,12 @@ class DiffResult:
     only_in_a: List[str]
     only_in_b: List[str]
     rates: Optional[Tuple[float, float]] = None  # (A's fps, B's) when they differ: compared in time
+    cameras: List[CameraDiff] = field(default_factory=list)  # verify, version 4 references
 
     @property
     def ok(self) -> bool:
-        return not self.only_in_a and not self.only_in_b and all(o.ok for o in self.objects)
+        return (not self.only_in_a and not self.only_in_b and all(o.ok for o in self.objects)
+                and all(c.ok for c in self.cameras))
 
     def worst(self) -> Optional[Tuple[str, float, str]]:
         """(object, frame, what) of the largest difference against its tolerance, or None
@@ -107,10 +135,21 @@ class DiffResult:
         for side, names in (("A", self.only_in_a), ("B", self.only_in_b)):
             for n in names:
                 lines.append(f"{n:24} only in {side}")
+        lines += [c.line() for c in self.cameras]
         lines.append("same within tolerance" if self.ok else "DIFFERENT")
         return "\n".join(lines) + "\n"
 
     def to_dict(self) -> dict:
+        out = self._dict()
+        if self.cameras:
+            out["cameras"] = [{"name": c.name, "field": c.field, "frames_compared": c.frames_compared,
+                               "max_error": c.max_error, "tolerance": c.tolerance,
+                               "first_frame_past_tolerance": c.first_frame_past_tolerance,
+                               "reference": c.reference, "evaluated": c.evaluated, "ok": c.ok}
+                              for c in self.cameras]
+        return out
+
+    def _dict(self) -> dict:
         return {"a": self.a, "b": self.b, "ok": self.ok, "pos_tol": self.pos_tol,
                 "rot_tol_deg": self.rot_tol_deg, "meters_per_unit": self.units,
                 "only_in_a": self.only_in_a, "only_in_b": self.only_in_b,

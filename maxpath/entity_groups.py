@@ -233,6 +233,18 @@ class ObjectGroup:
         """Rows to world transforms: the parent's node TM, filtered by the inheritance flags,
         then the position controller, the rotation controller and the scale act on it in turn
         (sections 7, 9 and 12.1)."""
+        running = self.enter(rows, worlds)
+        self.rotation.apply(rows, running, worlds)
+        rot = running.m3 if running.m3 is not None else np.broadcast_to(np.eye(3), (len(rows), 3, 3)).copy()
+        return ChunkResult(running.t, rot, self._scale.at(rows), running.conditions, self._scale.static)
+
+    def scale(self, rows: Rows) -> np.ndarray:
+        """S_local at the rows (the scale controller, applied last)."""
+        return self._scale.at(rows)
+
+    def enter(self, rows: Rows, worlds: Worlds) -> Running:
+        """The running matrix as the rotation controller receives it: the parent's node TM,
+        filtered, after the position controller (sections 9 and 12.1; 14.3)."""
         m3 = None
         t = np.zeros((len(rows), 3))
         if self.parent is not None and self.position.keeps_matrix:
@@ -245,9 +257,7 @@ class ObjectGroup:
             t = np.array(parent[:, 3])
         running = Running(m3, t)
         self.position.apply(rows, running, worlds)
-        self.rotation.apply(rows, running, worlds)
-        rot = running.m3 if running.m3 is not None else np.broadcast_to(np.eye(3), (len(rows), 3, 3)).copy()
-        return ChunkResult(running.t, rot, self._scale.at(rows), running.conditions, self._scale.static)
+        return running
 
 
 # --- computed nodes (version 3) ----------------------------------------------------------------------

@@ -85,6 +85,9 @@ def _object(o: SceneObject) -> dict:
     out.update({"local_rotation": "animated" if rotation_animated else "static",
                 "local_scale": "animated" if isinstance(o.local_scale, SampledVectors) else "static",
                 "reference": len(o.reference.times) if o.reference else 0})
+    if o.solved:  # version 4: the constants solved from anchors (semantics 16)
+        out["solved"] = [{"field": s.field, "value": list(s.value), "anchor_time": s.anchor_time}
+                         for s in o.solved]
     return out
 
 
@@ -167,6 +170,10 @@ def render(info: dict) -> List[str]:
         for key in ("rotation", "inherit"):
             if key in o:
                 lines.append(f"    {o[key]}")
+        for solved in o.get("solved", ()):
+            value = ", ".join(f"{v:.9g}" for v in solved["value"])
+            lines.append(f"    {solved['field']} = [{value}], solved from the anchor at "
+                         f"{solved['anchor_time']:g}")
     lines.append(f"warnings ({len(info['warnings'])}):" if info["warnings"] else "warnings: none")
     lines += [f"  {w}" for w in info["warnings"]]
     return lines

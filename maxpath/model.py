@@ -134,12 +134,40 @@ class PathConstraint:
     axis: int = 0  # 0 = x, 1 = y, 2 = z
     flip: bool = False
     base_position: Vec3 = (0.0, 0.0, 0.0)  # where the node is when every weight is 0 (section 5)
+    # version 4: the fields the file gave as "anchor" ("relative_offset", "base_position"), still
+    # to be solved (semantics 16; their values meanwhile are 0, the solve's "X = 0"). Empty once
+    # the reader has solved them: the evaluator never sees an anchored field.
+    anchored: Tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
 class Reference:
     times: Tuple[float, ...]
     transforms: Tuple[Matrix3, ...]
+    # version 4, cameras: what 3ds Max itself reported at each time (horizontal fov in degrees,
+    # render aspect, manual clipping planes), for ``maxpath verify``; None: not recorded
+    fov: Optional[Tuple[float, ...]] = None
+    aspect: Optional[Tuple[float, ...]] = None
+    near: Optional[Tuple[float, ...]] = None
+    far: Optional[Tuple[float, ...]] = None
+
+
+@dataclass(frozen=True)
+class Anchor:
+    """An object's world transform as 3ds Max evaluated it (``at time t $obj.transform``), from
+    which the reader solves the constants the file gave as "anchor" (version 4, semantics 16).
+    ``time`` is in the scene's time unit, like a reference's times."""
+    time: float
+    transform: Matrix3
+
+
+@dataclass(frozen=True)
+class Solved:
+    """A constant solved from an anchor (semantics 16), for ``maxpath info``: the field (a path
+    from the object, as in the file), its value and the anchor time it was read off."""
+    field: str
+    value: Tuple[float, ...]
+    anchor_time: float
 
 
 @dataclass(frozen=True)
@@ -255,6 +283,9 @@ class LookAt:
     relative: bool = False               # Keep Initial Offset
     relative_offset: Quat = IDENTITY_QUAT     # O (relative): Rot = O * R_la
     orientation_offset: Quat = IDENTITY_QUAT  # U (not relative): Rot = R_la * U
+    # version 4: the offset field given as "anchor", still to be solved (semantics 16.3; its
+    # value meanwhile is the identity). Empty once the reader has solved it.
+    anchored: Tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -293,6 +324,11 @@ class SceneObject:
     prim_path: Optional[str] = None
     gltf_node: Optional[Union[str, int]] = None  # a node's name, or its index
     inherit: Inherit = INHERIT_ALL
+    # version 4: 3ds Max's own world transforms of the object (semantics 16), and the constants
+    # solved from them; neither takes part in evaluation (nor in comparing two objects: a solved
+    # object equals the one whose file gave the constants)
+    anchors: Tuple[Anchor, ...] = field(default=(), compare=False)
+    solved: Tuple[Solved, ...] = field(default=(), compare=False)
 
     @property
     def path_constraint(self) -> Optional[PathConstraint]:

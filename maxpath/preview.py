@@ -42,33 +42,52 @@ def _frame_label(f) -> str:
 
 
 def _fit(ax, pts: np.ndarray) -> None:
-    """Fit the view to the data with a margin, equal scales on both axes."""
+    """Fit the view to the data with a margin, in true proportions: one scale on both axes,
+    each axis as long as its own range (a flat motion gives a wide, low side view, not a
+    square one with the motion squashed in its middle)."""
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     size = max(float((hi - lo).max()), 1e-9)
+    margin = 0.05 * size
+    # an axis with almost no extent keeps a tenth of the other's, so that it stays readable
+    half = np.maximum((hi - lo) / 2, 0.05 * size) + margin
     mid = (lo + hi) / 2
-    half = 0.55 * size
-    ax.set_xlim(mid[0] - half, mid[0] + half)
-    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_xlim(mid[0] - half[0], mid[0] + half[0])
+    ax.set_ylim(mid[1] - half[1], mid[1] + half[1])
     ax.set_aspect("equal", adjustable="box")
 
 
 def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
                    axes_every: Optional[int] = None) -> None:
-
     ext = os.path.splitext(output)[1].lower()
     if ext not in (".png", ".svg"):
         raise UsageError(f"{output}: preview writes .png or .svg")
     check_target(output, [scene.file] if scene.file else [])
+    plt = _pyplot()
+    fig = preview_figure(scene, objects, axes_every)
+    with atomic_outputs(output) as (tmp,):
+        fig.savefig(tmp, format=ext[1:])
+    plt.close(fig)
+
+
+def preview_figure(scene, objects: Optional[Sequence[str]] = None, axes_every: Optional[int] = None):
+    """The preview's matplotlib figure: the top and side views, their legend in a row of its own
+    (it never covers a track), the percent curve."""
     plt = _pyplot()
     ev = evaluate(scene, objects=objects)
     names = ev.entities  # objects, then (version 3) computed nodes
     motions = {n: ev.motion(n) for n in names}
     frames = ev.frames
     paths = prepare_paths(scene, names, frames[:1])
-    fig = plt.figure(figsize=(12, 9), dpi=110)
-    grid = fig.add_gridspec(2, 2, height_ratios=[3, 1.4])
+    # the legend's rows: one entry per path, per object and its ticks, per look-at
+    entries = len(paths) + 2 * len(names) + sum(len(v) for v in _aims(scene, names).values())
+    columns = min(4, max(1, entries))
+    rows = -(-entries // columns)
+    fig = plt.figure(figsize=(12, 9 + 0.18 * rows), dpi=110)
+    grid = fig.add_gridspec(3, 2, height_ratios=[3, 0.2 + 0.16 * rows, 1.4])
     top, side = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
-    curve_ax = fig.add_subplot(grid[1, :])
+    legend_ax = fig.add_subplot(grid[1, :])
+    legend_ax.axis("off")
+    curve_ax = fig.add_subplot(grid[2, :])
     views = ((top, 0, 1, "Top (X, Y)"), (side, 0, 2, "Side (X, Z)"))
     allp = [m.positions for m in motions.values()] + [p.polyline for p in paths]
     aims = _aims(scene, names)
@@ -130,7 +149,8 @@ def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
         _fit(ax, np.concatenate(allp)[:, [i, j]])
         pending.append((ax, labels))
         ax.grid(alpha=0.3)
-    top.legend(loc="best", fontsize=8)
+    handles, texts = top.get_legend_handles_labels()
+    legend_ax.legend(handles, texts, loc="center", ncol=columns, fontsize=8, frameon=False)
     tb = Timebase.of(scene)
     for k, name in enumerate(names):
         pcs = scene.object(name).path_constraints() if scene.has_object(name) else ()
@@ -158,9 +178,7 @@ def render_preview(scene, output: str, objects: Optional[Sequence[str]] = None,
     fig.tight_layout()
     for ax, labels in pending:  # in the final layout, where their sizes on the page are known
         _place_labels(fig, ax, labels)
-    with atomic_outputs(output) as (tmp,):
-        fig.savefig(tmp, format=ext[1:])
-    plt.close(fig)
+    return fig
 
 
 def _place_labels(fig, ax, labels) -> List[str]:

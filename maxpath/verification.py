@@ -9,7 +9,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .comparison import DiffResult, compare
+from .camera import lens
+from .comparison import CameraDiff, DiffResult, compare
 from .errors import SceneError, UsageError
 from .evaluation import evaluate
 from .model import Node, Scene
@@ -24,6 +25,7 @@ from .scene_files import SELFTEST_MANIFEST
 # tolerance is 2e-6 * the largest coordinate, and never below 1e-4 units. Rotation rows are unit
 # vectors known to ~1e-7; 0.01 degree (1.7e-4 rad) is far above that noise and far below any
 # visible error.
+CAMERA_FIELDS = ("fov", "aspect", "near", "far")  # what a version 4 camera reference may record
 REL_POS_TOL = 2e-6
 MIN_POS_TOL = 1e-4
 DEFAULT_ROT_TOL_DEG = 0.01
@@ -58,7 +60,46 @@ def verify(scene: Scene, pos_tol: Optional[float] = None,
     tol = auto_position_tolerance(ref) if pos_tol is None else pos_tol
     frames = np.unique(np.concatenate([t.frames for t in ref.tracks.values()]))
     ev = evaluate(scene, frames=frames, objects=list(ref.tracks))
-    return compare(ref, from_evaluation(ev, f"{scene.file or 'scene'} (maxpath)"), tol, rot_tol_deg)
+    result = compare(ref, from_evaluation(ev, f"{scene.file or 'scene'} (maxpath)"), tol, rot_tol_deg)
+    result.cameras = camera_differences(scene)
+    return result
+
+
+# Tolerances of the camera values 3ds Max reports (float32, printed to 9 digits): far above that
+# noise, far below a visible difference
+FOV_TOL_DEG = 1e-3
+REL_CAMERA_TOL = 1e-5
+
+
+def camera_differences(scene: Scene) -> List[CameraDiff]:
+    """Each camera value a reference records (version 4: ``fov``, ``aspect``, ``near``, ``far``)
+    against the evaluation's lens (semantics 11) at the reference's frames."""
+    tb = Timebase.of(scene)
+    out: List[CameraDiff] = []
+    for item in list(scene.objects) + list(scene.nodes):
+        ref, cam = item.reference, item.camera
+        if ref is None or cam is None or all(getattr(ref, k) is None for k in CAMERA_FIELDS):
+            continue
+        frames = np.asarray(tb.unit_to_frames(ref.times), dtype=np.float64)
+        h, _, _, _ = lens(cam, frames, tb)
+        mine = {"fov": np.degrees(h), "aspect": np.full(len(frames), cam.aspect),
+                "near": np.full(len(frames), np.nan if cam.near is None else cam.near),
+                "far": np.full(len(frames), np.nan if cam.far is None else cam.far)}
+        for key in CAMERA_FIELDS:
+            given = getattr(ref, key)
+            if given is None:
+                continue
+            want = np.asarray(given, dtype=np.float64)
+            err = np.abs(mine[key] - want)
+            err[np.isnan(err)] = np.inf  # maxpath has no such value (no manual clipping)
+            tol = FOV_TOL_DEG if key == "fov" else REL_CAMERA_TOL * np.maximum(np.abs(want), 1.0)
+            bad = np.flatnonzero(err > tol)
+            first = int(bad[0]) if len(bad) else None
+            out.append(CameraDiff(item.name, key, len(frames), float(err.max()), float(np.max(tol)),
+                                  None if first is None else float(frames[first]),
+                                  None if first is None else float(want[first]),
+                                  None if first is None else float(mine[key][first])))
+    return out
 
 
 # --- many scenes: a folder of exports, the exporter's self-test -------------------------------

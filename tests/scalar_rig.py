@@ -439,6 +439,21 @@ class Rig:
 
     def _object(self, obj: SceneObject, t):
         scene = self.scene
+        T = self.entering(obj, t)
+        rot = obj.rotation
+        if isinstance(rot, RotationValue):
+            T[:3] = matmul3(rotation_value_at(scene, rot.value, t), T[:3])
+        elif isinstance(rot, RotationList):
+            T = rotation_list(scene, rot, T, t, self.world, self.info)
+        else:
+            T[:3] = look_at_matrix(scene, rot, T, t, self.world, self.info)
+        s = local_scale_at(scene, obj, t)
+        return [mul(T[k], s[k]) for k in range(3)] + [T[3]]
+
+    def entering(self, obj: SceneObject, t):
+        """The matrix the rotation controller receives: the filtered parent after the position
+        controller (12.1, 14.3)."""
+        scene = self.scene
         P = self._parent(obj, t)
         ctrl = obj.position
         if isinstance(ctrl, PathConstraint):
@@ -454,15 +469,7 @@ class Rig:
             T = [r[:] for r in Pf[:3]] + [add(Pf[3], vec_mat(v, Pf[:3]))]
         else:
             T = position_list(scene, ctrl, P, t, self.info)
-        rot = obj.rotation
-        if isinstance(rot, RotationValue):
-            T[:3] = matmul3(rotation_value_at(scene, rot.value, t), T[:3])
-        elif isinstance(rot, RotationList):
-            T = rotation_list(scene, rot, T, t, self.world, self.info)
-        else:
-            T[:3] = look_at_matrix(scene, rot, T, t, self.world, self.info)
-        s = local_scale_at(scene, obj, t)
-        return [mul(T[k], s[k]) for k in range(3)] + [T[3]]
+        return T
 
 
 def world_at_frame(scene, name, frame, info=None):

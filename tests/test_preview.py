@@ -108,3 +108,35 @@ def test_the_title_and_the_legend_give_one_spacing(tmp_path, monkeypatch):
     assert any(t.endswith(": every 20 frames") for t in legend), legend
     assert not [t for t in legend if "every" in t and not t.endswith("every 20 frames")]
     real_close(fig)
+
+
+@pytest.mark.parametrize("sample", ["car_with_wheels.json", "roller_coaster_loop.json", "aircraft_circuit.json"])
+def test_legend_covers_no_track_and_views_keep_true_proportions(sample):
+    """The legend has a row of its own (it overlaps neither view); each view has one scale on
+    both axes (a unit across is as long as a unit up), and its limits hold every track."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from maxpath.preview import preview_figure
+    scene = maxpath.load_scene(os.path.join(SAMPLES, sample))
+    fig = preview_figure(scene)
+    try:
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        top, side = [ax for ax in fig.axes if ax.get_title().startswith(("Top", "Side"))]
+        (legend,) = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None and ax not in (top, side)
+                     and ax.get_legend().get_texts()[0].get_text().startswith("path")]
+        box = legend.get_window_extent(renderer)
+        for ax in (top, side):
+            assert ax.get_legend() is None
+            assert not box.overlaps(ax.get_window_extent(renderer)), ax.get_title()
+            (x0, y0), (x1, y1) = ax.transData.transform([(0, 0), (1, 1)])
+            assert abs(x1 - x0) == pytest.approx(abs(y1 - y0), rel=1e-6), ax.get_title()
+        ev = maxpath.evaluate(scene)
+        for m in list(ev.objects.values()) + list(ev.nodes.values()):
+            for ax, (i, j) in ((top, (0, 1)), (side, (0, 2))):
+                lo, hi = ax.get_xlim(), ax.get_ylim()
+                assert lo[0] <= m.positions[:, i].min() and m.positions[:, i].max() <= lo[1]
+                assert hi[0] <= m.positions[:, j].min() and m.positions[:, j].max() <= hi[1]
+    finally:
+        plt.close(fig)

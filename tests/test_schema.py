@@ -56,7 +56,7 @@ def test_every_generated_version_2_scene_is_valid(validator, tree):
     lambda t: t["objects"][0]["path_constraint"].__setitem__("folow", True),
     lambda t: t["shapes"][0]["splines"][0].__setitem__("knots", []),
     lambda t: t["shapes"][0].__setitem__("transform", [[1, 0, 0]]),
-    lambda t: t.__setitem__("maxpath", 4),
+    lambda t: t.__setitem__("maxpath", 5),
     lambda t: t.__setitem__("nodes", [{"name": "Rig"}]),  # version 2 fields in a version 1 file
 ])
 def test_broken_scenes_are_rejected(validator, breakage):
@@ -101,6 +101,10 @@ BEYOND_JSON_SCHEMA = (
     # version 3: references between entities, and what a whole list or constraint must hold
     "no node or object named", "looks at itself", "is a target twice", "must inherit every axis",
     "levels of parents deep",
+    # version 4: what the solve finds (semantics 16), counts across an object, sizes
+    "do not determine", "more than one translation constant", "more than one rotation constant",
+    "sample this node", "at anchor time", "cannot be evaluated at its anchor times",
+    "but the item is not a camera", "one value per time",
 )
 
 

@@ -150,9 +150,16 @@ def _list(tag, lst, out, ind):
 def _reference(ref, out, ind):
     if ref:
         out.append(f"{ind}<reference>")
-        for t, m in zip(ref["times"], ref["transforms"]):
-            out.append(f'{ind}  <transform time="{_val(t)}">{_val(m)}</transform>')
+        camera = [k for k in ("fov", "aspect", "near", "far") if k in ref]  # version 4
+        for i, (t, m) in enumerate(zip(ref["times"], ref["transforms"])):
+            extra = "".join(f' {k}="{_val(ref[k][i])}"' for k in camera)
+            out.append(f'{ind}  <transform time="{_val(t)}"{extra}>{_val(m)}</transform>')
         out.append(f"{ind}</reference>")
+
+
+def _anchors(anchors, out, ind):
+    for a in anchors or ():
+        out.append(f'{ind}<anchor time="{_val(a["time"])}">{_val(a["transform"])}</anchor>')
 
 
 def render(tree) -> str:
@@ -201,7 +208,7 @@ def render(tree) -> str:
         out.append("  </node>")
     for o in tree["objects"]:
         skip = ('path_constraint', 'reference', 'camera', 'position_list', 'rotation_list', 'look_at',
-                'position', 'inherit')
+                'position', 'inherit', 'anchors')
         out.append(f"  <object{_attrs(o, skip)}>")
         _camera(o.get("camera"), out, "    ")
         for tag in ("local_rotation", "local_scale"):
@@ -217,6 +224,7 @@ def render(tree) -> str:
             _look_at(o["look_at"], out, "    ")
         _inherit(o.get("inherit"), out, "    ")
         _reference(o.get("reference"), out, "    ")
+        _anchors(o.get("anchors"), out, "    ")
         out.append("  </object>")
     out.append("</maxpath>")
     return "\n".join(out) + "\n"

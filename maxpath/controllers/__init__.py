@@ -10,7 +10,8 @@ from __future__ import annotations
 import importlib
 from typing import Dict
 
-from .base import Compiled, ControllerKind, PerMember, RowError, Rows, Running, Worlds
+from .base import (Compiled, ControllerKind, PerMember, RowError, Rows, Running, Unknown, Unsolvable,
+                   Worlds)
 
 # model class name -> the module of its kind
 POSITION_KINDS: Dict[str, str] = {"PathConstraint": "path", "PositionList": "position_list",
@@ -44,5 +45,6 @@ def conditions() -> Dict[str, str]:
     return out
 
 
-__all__ = ["Compiled", "ControllerKind", "PerMember", "RowError", "Rows", "Running", "Worlds",
+__all__ = ["Compiled", "ControllerKind", "PerMember", "RowError", "Rows", "Running", "Unknown",
+           "Unsolvable", "Worlds",
            "POSITION_KINDS", "ROTATION_KINDS", "position_kind", "rotation_kind", "conditions"]

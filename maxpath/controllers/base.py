@@ -11,7 +11,7 @@ Numpy only.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, Hashable, List, Optional, Protocol, Sequence, Tuple
+from typing import Dict, Hashable, List, Optional, Protocol, Sequence, Tuple, cast
 
 import numpy as np
 
@@ -83,6 +83,67 @@ class ControllerKind(Protocol):
     def compile(self, specs: Sequence, tables) -> Compiled:
         """The controllers of one group, in member order."""
         ...
+
+
+@dataclass(frozen=True)
+class Unknown:
+    """A constant of a controller that a version 4 file gives as "anchor" (semantics 16): what
+    the kind that owns it says of it. ``field`` is where it is in the file, from the object
+    (``path_constraint/relative_offset``, ``position_list/layers/1/base_position``); ``key`` is
+    the kind's own address of it (handed back to the kind's solve); ``translation`` tells a
+    translation unknown (16.2) from a rotation one (16.3); ``needs`` says what an anchor must
+    show for the solve to determine it."""
+    field: str
+    key: Tuple
+    translation: bool
+    needs: str
+
+
+def under(at: str, field: str) -> str:
+    """A field's place in the file, from the object: ``field`` inside the container at ``at``."""
+    return f"{at}/{field}" if at else field
+
+
+class Unsolvable(Exception):
+    """A kind cannot solve its unknown (semantics 16.1-16.3): the reader names the object, the
+    field and the anchor times around ``message``."""
+
+
+class Anchored(Protocol):
+    """What a controller kind whose constants a version 4 file may give as "anchor" also has:
+    the solve lives with the controller it inverts (semantics 16)."""
+
+    def unknowns(self, spec, at: str) -> Tuple[Unknown, ...]:
+        """Its anchored fields (``at``: where its container is in the file, from the object);
+        raises :class:`Unsolvable` for a layout the solve cannot invert."""
+        ...
+
+    def with_constant(self, spec, key: Tuple, value):
+        """The spec with the solved constant in place, as if the file had given it."""
+        ...
+
+
+class AnchoredPosition(Anchored, Protocol):
+    def coefficient(self, specs: Sequence, key: Tuple, rows: Rows, tables) -> np.ndarray:
+        """(R,) c(t) of 16.2: the world translation is ``a(t) + c(t) X``."""
+        ...
+
+
+class AnchoredRotation(Anchored, Protocol):
+    def solve(self, compiled, specs: Sequence, key: Tuple, rows: Rows, running: Running,
+              worlds: Worlds, target3: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """(R, 4) unit quaternions of the constant read off each row's anchor and the (R,) mask
+        of the rows where that is a rotation (16.3); ``target3`` is the anchor's 3x3 with the
+        scale controller divided out, ``running`` the matrix the rotation controller receives."""
+        ...
+
+
+def anchored_position(kind) -> AnchoredPosition:
+    return cast(AnchoredPosition, kind)
+
+
+def anchored_rotation(kind) -> AnchoredRotation:
+    return cast(AnchoredRotation, kind)
 
 
 class RowError(Exception):

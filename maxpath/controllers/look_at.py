@@ -8,14 +8,15 @@ applies its constant offset, and replaces only the essential rotation of the run
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import List, Sequence, Tuple
 
 import numpy as np
 
 from ..curves import stack_curves
 from ..model import LookAt
-from ..rotations import quaternions_to_rows
-from .base import PerMember, RowError, Rows, Running, Worlds
+from ..rotations import quaternions_to_rows, rows_to_quaternions
+from .base import PerMember, RowError, Rows, Running, Unknown, Worlds, under
 
 EPS_PROJECTION = 1e-7   # 15.3: ProjectionOnPerpPlane's more_than_and_very_close_to_zero (absolute)
 EPS_COINCIDE = 1e-12    # 15.6: "~0" as in 6.6, relative to the points' size
@@ -216,6 +217,49 @@ class LookAtKind:
     @staticmethod
     def compile(specs: Sequence[LookAt], tables) -> LookAtGroup:
         return LookAtGroup(specs, tables)
+
+    # -- version 4: the offset solved from anchors (semantics 16.3) ----------------------------------
+    @staticmethod
+    def unknowns(spec: LookAt, at: str) -> Tuple[Unknown, ...]:
+        return tuple(Unknown(under(at, f"look_at/{key}"), (key,), False,
+                             "at a time where the object's rotation is a rotation once its scales "
+                             "are divided out") for key in spec.anchored)
+
+    @staticmethod
+    def with_constant(spec: LookAt, key: Tuple, value) -> LookAt:
+        (name,) = key
+        x, y, z, w = (float(v) for v in value)
+        if name == "relative_offset":
+            return replace(spec, relative_offset=(x, y, z, w), anchored=())
+        return replace(spec, orientation_offset=(x, y, z, w), anchored=())
+
+    @staticmethod
+    def solve(compiled: LookAtGroup, specs: Sequence[LookAt], key: Tuple, rows: Rows, running: Running,
+              worlds: Worlds, target3: np.ndarray):
+        """16.3 (15.5): the constraint writes ``LA(T)3 = f S Rot`` (15.4), so ``Rot = (f S)^-1
+        target3``; with ``R_la`` from 15.2-15.3 at the anchor, Keep Initial Offset's ``O = Rot
+        R_la^-1``, the Set Orientation offset ``U = R_la^-1 Rot``. Returns the offsets as unit
+        quaternions and the rows where Rot is a rotation within 1e-6."""
+        n = len(rows)
+        m3 = running.m3 if running.m3 is not None else np.broadcast_to(np.eye(3), (n, 3, 3))
+        stretch, singular = polar_stretch(np.array(m3))
+        stretch[singular] = np.eye(3)
+        rot = np.linalg.solve(stretch, target3)
+        ok = ~singular & is_rotation(rot)
+        r_la = compiled.frame(rows, running.t, worlds, {})
+        r_inv = np.swapaxes(r_la, -1, -2)
+        offset = np.matmul(rot, r_inv) if key[0] == "relative_offset" else np.matmul(r_inv, rot)
+        q = rows_to_quaternions(offset)
+        return q / np.linalg.norm(q, axis=-1)[:, None], ok
+
+
+ROTATION_TOLERANCE = 1e-6  # 16.3: orthonormal rows within this, det > 0
+
+
+def is_rotation(m3: np.ndarray) -> np.ndarray:
+    """(R,) mask: each 3x3 is a rotation within 1e-6 (16.3)."""
+    gram = np.matmul(m3, np.swapaxes(m3, -1, -2))
+    return (np.abs(gram - np.eye(3)).max(axis=(-1, -2)) <= ROTATION_TOLERANCE) & (np.linalg.det(m3) > 0)
 
 
 KIND = LookAtKind()

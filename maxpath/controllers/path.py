@@ -8,6 +8,7 @@ condition so that the caller reports each condition once, with frame ranges.
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -16,7 +17,7 @@ from ..curves import stack_curves
 from ..model import PathConstraint
 from ..rotations import lengths as norm  # |v| over the last axis, component by component
 from ..spline import PathCurve
-from .base import PerMember, Rows, Running, Worlds
+from .base import PerMember, Rows, Running, Unknown, Worlds, under
 
 TANGENT_STEP = 0.001          # section 6.1
 TANGENT_RETRIES = (0.01, 0.1)  # section 6.6
@@ -381,6 +382,39 @@ class PathKind:
     @staticmethod
     def compile(specs: Sequence[PathConstraint], tables) -> PathGroup:
         return PathGroup(specs, tables)
+
+    # -- version 4: constants solved from anchors (semantics 16.2) ----------------------------------
+    @staticmethod
+    def unknowns(spec: PathConstraint, at: str) -> Tuple[Unknown, ...]:
+        """The relative offset and the base position, when the file gave them as "anchor" (the
+        base position sits beside the constraint in the file: in the object or the list layer)."""
+        return tuple(Unknown(under(at, "path_constraint/relative_offset"), (key,), True,
+                             "at a time where a path weight is not 0")
+                     if key == "relative_offset" else
+                     Unknown(under(at, "base_position"), (key,), True,
+                             "at a time where every path weight is 0")
+                     for key in spec.anchored)
+
+    @staticmethod
+    def coefficient(specs: Sequence[PathConstraint], key: Tuple, rows: Rows, tables) -> np.ndarray:
+        """c(t) of 16.2: the world position (section 5) is the weighted path point plus the
+        relative offset where the weights' sum is > 0, and the base position where it is 0."""
+        tb = tables.timebase
+        wsum = np.zeros(len(rows))
+        for k in range(len(specs[0].paths)):
+            weight = stack_curves([s.paths[k].weight for s in specs], tb)
+            wsum += np.maximum(weight.at(rows.member, rows.ticks), 0.0)
+        zero = wsum <= 0.0
+        return np.where(zero if key[0] == "base_position" else ~zero, 1.0, 0.0)
+
+    @staticmethod
+    def with_constant(spec: PathConstraint, key: Tuple, value) -> PathConstraint:
+        (name,) = key
+        x, y, z = (float(v) for v in value)
+        left = tuple(k for k in spec.anchored if k != name)
+        if name == "base_position":
+            return replace(spec, base_position=(x, y, z), anchored=left)
+        return replace(spec, relative_offset=(x, y, z), anchored=left)
 
 
 KIND = PathKind()

@@ -12,13 +12,14 @@ objects with the same list layout is one batch. Numpy only.
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import List, Sequence, Tuple
 
 import numpy as np
 
 from ..curves import stack_curves
-from ..model import PositionList
-from .base import Rows, Running, Worlds
+from ..model import PathConstraint, PositionList
+from .base import Rows, Running, Unknown, Worlds, anchored_position, under
 
 
 def _subset(rows: Rows, idx: np.ndarray) -> Rows:
@@ -121,6 +122,60 @@ class PositionListKind:
     @staticmethod
     def compile(specs: Sequence[PositionList], tables) -> PositionListGroup:
         return PositionListGroup(specs, tables)
+
+    # -- version 4: a layer's constant solved from anchors (semantics 16.2) -------------------------
+    @staticmethod
+    def unknowns(spec: PositionList, at: str) -> Tuple[Unknown, ...]:
+        from . import position_kind
+        out = []
+        for i, layer in enumerate(spec.layers):
+            own = getattr(position_kind(layer.controller), "unknowns", None)
+            if own is None:
+                continue
+            out += [Unknown(u.field, (i,) + u.key, u.translation,
+                            f"{u.needs}, the layer's weight is not 0 and no later path layer at "
+                            "full weight takes the object over")
+                    for u in own(layer.controller, under(at, f"position_list/layers/{i}"))]
+        return tuple(out)
+
+    @staticmethod
+    def coefficient(specs: Sequence[PositionList], key: Tuple, rows: Rows, tables) -> np.ndarray:
+        """c(t) of 16.2 for layer i: ``A(w_i) * c_i * prod (1 - A(w_j))`` over the later path
+        layers j with ``w_j != 0`` (each moves the point from the previous layers' by A(w_j)
+        towards its own, 14.1); offset layers move it by amounts that do not involve X."""
+        from . import position_kind
+        i = key[0]
+        tb = tables.timebase
+        first = specs[0]
+        weights = [stack_curves([s.layers[j].weight for s in specs], tb) for j in range(len(first.layers))]
+        w = [c.at(rows.member, rows.ticks) / 100.0 for c in weights]
+        if first.average:  # A(w) = w / W0, W0 every layer's weight at tick 0 (14.1)
+            members = np.arange(len(specs))
+            total0 = np.sum([c.at(members, np.zeros(len(specs))) for c in weights], axis=0) / 100.0
+            total = total0[rows.member]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                a = [np.where(total == 0.0, 0.0, x / np.where(total == 0.0, 1.0, total)) for x in w]
+        else:
+            a = w
+        layer = first.layers[i].controller
+        kind = anchored_position(position_kind(layer))
+        own = kind.coefficient([s.layers[i].controller for s in specs], key[1:], rows, tables)
+        c = a[i] * own
+        c = np.where(w[i] != 0.0, c, 0.0)
+        for j in range(i + 1, len(first.layers)):
+            if isinstance(first.layers[j].controller, PathConstraint):
+                c = c * np.where(w[j] != 0.0, 1.0 - a[j], 1.0)
+        return c
+
+    @staticmethod
+    def with_constant(spec: PositionList, key: Tuple, value) -> PositionList:
+        from . import position_kind
+        i = key[0]
+        layers = list(spec.layers)
+        layer = layers[i]
+        kind = anchored_position(position_kind(layer.controller))
+        layers[i] = replace(layer, controller=kind.with_constant(layer.controller, key[1:], value))
+        return replace(spec, layers=tuple(layers))
 
 
 KIND = PositionListKind()

@@ -15,14 +15,15 @@ rotation). Numpy only.
 """
 from __future__ import annotations
 
-from typing import List, Sequence, Tuple
+from dataclasses import replace
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..curves import stack_curves
-from ..model import LookAt, RotationList
+from ..model import ConstantCurve, KeyedCurve, LookAt, RotationList, RotationValue
 from ..rotations import quaternions_to_rows, rows_to_quaternions, slerp
-from .base import RowError, Rows, Running, Worlds
+from .base import RowError, Rows, Running, Unknown, Unsolvable, Worlds, anchored_rotation, under
 from .position_list import _subset
 
 ORTHONORMAL = 1e-6       # 14.2's refusals
@@ -85,7 +86,8 @@ class RotationListGroup:
             full[idx] |= mask
         return np.matmul(la, np.linalg.inv(t3))
 
-    def apply(self, rows: Rows, running: Running, worlds: Worlds) -> None:
+    def apply(self, rows: Rows, running: Running, worlds: Worlds, lo: int = 0, hi=None) -> None:
+        """The layers ``lo`` to ``hi`` (default: all) on the running matrix."""
         n = len(rows)
         m3 = running.m3 if running.m3 is not None else np.broadcast_to(np.eye(3), (n, 3, 3))
         m3 = np.array(m3)
@@ -96,7 +98,7 @@ class RotationListGroup:
                 raise RowError("rotation list: pose to pose (Average) on a matrix that is not a "
                                "rotation would drop its scale (semantics 14.2)", int(np.flatnonzero(~ok)[0]))
             last = np.broadcast_to(IDENTITY_Q, (n, 4)).copy()
-        for group, weights, is_look_at in self.layers:
+        for group, weights, is_look_at in self.layers[lo:hi]:
             w = weights.at(rows.member, rows.ticks) / 100.0
             idx = np.flatnonzero(w != 0.0)
             if len(idx) == 0:
@@ -138,6 +140,77 @@ class RotationListKind:
     @staticmethod
     def compile(specs: Sequence[RotationList], tables) -> RotationListGroup:
         return RotationListGroup(specs, tables)
+
+    # -- version 4: a look-at layer's offset solved from anchors (semantics 16.3) ---------------------
+    @staticmethod
+    def unknowns(spec: RotationList, at: str) -> Tuple[Unknown, ...]:
+        """A look-at layer's offset, solvable only where the layer's output can be read back off
+        the anchor: an additive list, the layer at a constant full weight, only rotation values
+        after it (16.3). Anything else is refused: such a node is sampled by the exporter."""
+        from . import rotation_kind
+        out = []
+        for i, layer in enumerate(spec.layers):
+            own = getattr(rotation_kind(layer.controller), "unknowns", None)
+            found = () if own is None else own(layer.controller, under(at, f"rotation_list/layers/{i}"))
+            if not found:
+                continue
+            where = f"rotation_list layer {i}"
+            if spec.average:
+                raise Unsolvable(f"{where}: a look-at layer of a pose-to-pose (Average) list cannot be "
+                                 "solved from anchors (semantics 16.3): sample this node")
+            weight = constant_value(layer.weight)
+            if weight is None or weight < 100.0:
+                raise Unsolvable(f"{where}: a look-at layer is solved from anchors only at a constant "
+                                 "weight of 100 % or more (semantics 16.3): sample this node")
+            later = [j for j in range(i + 1, len(spec.layers))
+                     if not isinstance(spec.layers[j].controller, RotationValue)]
+            if later:
+                raise Unsolvable(f"{where}: a look-at layer is solved from anchors only when every "
+                                 f"later layer is a rotation value, and layer {later[0]} is not "
+                                 "(semantics 16.3): sample this node")
+            out += [Unknown(u.field, (i,) + u.key, u.translation, u.needs) for u in found]
+        return tuple(out)
+
+    @staticmethod
+    def with_constant(spec: RotationList, key: Tuple, value) -> RotationList:
+        from . import rotation_kind
+        i = key[0]
+        layers = list(spec.layers)
+        layer = layers[i]
+        kind = anchored_rotation(rotation_kind(layer.controller))
+        layers[i] = replace(layer, controller=kind.with_constant(layer.controller, key[1:], value))
+        return replace(spec, layers=tuple(layers))
+
+    @staticmethod
+    def solve(compiled: RotationListGroup, specs: Sequence[RotationList], key: Tuple, rows: Rows,
+              running: Running, worlds: Worlds, target3: np.ndarray):
+        """16.3: additive, the layer at full weight sets ``T3 = LA(T)3`` (14.2) and each later
+        rotation layer pre-rotates it by ``D_j``; so ``LA(T)3 = (D_n ... D_i+1)^-1 target3``,
+        and the layer's own solve reads its offset off that, on the matrix the earlier layers
+        left."""
+        from . import rotation_kind
+        i = key[0]
+        n = len(rows)
+        before = Running(None if running.m3 is None else np.array(running.m3), running.t, {})
+        compiled.apply(rows, before, worlds, 0, i)  # the matrix the layer receives
+        after = Running(None, running.t, {})
+        compiled.apply(rows, after, worlds, i + 1)  # D_n ... D_i+1: rotations (inverse = transpose)
+        m3 = np.broadcast_to(np.eye(3), (n, 3, 3)) if after.m3 is None else after.m3
+        layer = anchored_rotation(rotation_kind(specs[0].layers[i].controller))
+        group = compiled.layers[i][0]
+        q, ok = layer.solve(group, [s.layers[i].controller for s in specs], key[1:], rows, before,
+                            worlds, np.matmul(np.swapaxes(m3, -1, -2), target3))
+        entering = before.m3 if before.m3 is not None else np.broadcast_to(np.eye(3), (n, 3, 3))
+        return q, ok & _uniform_stretch(np.array(entering))
+
+
+def constant_value(c) -> Optional[float]:
+    """The value of a curve that is a constant (a number, or a single key: section 2), else None."""
+    if isinstance(c, ConstantCurve):
+        return c.value
+    if isinstance(c, KeyedCurve) and len(c.keys) == 1:
+        return c.keys[0].value
+    return None
 
 
 KIND = RotationListKind()

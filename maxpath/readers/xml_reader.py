@@ -55,7 +55,8 @@ ATTRIBUTES: Dict[str, Dict[str, str]] = {
 }
 CURVE_FIELDS = {"percent", "weight", "bank_amount", "smoothness", "fov", "roll", "x", "y", "z"}
 JSON_LISTS = {"paths", "keys", "knots", "splines", "shapes", "objects", "nodes", "matrices",
-              "quaternions", "vectors", "transforms", "times", "values", "layers", "targets"}
+              "quaternions", "vectors", "transforms", "times", "values", "layers", "targets", "anchors"}
+CAMERA_REFERENCE = ("fov", "aspect", "near", "far")  # version 4: attributes of a reference's entries
 SAMPLED_TRACKS = {"local_rotation": ("quaternions", "q"), "local_scale": ("vectors", "v"),
                   "rotation": ("quaternions", "q"), "scale": ("vectors", "v")}
 
@@ -67,6 +68,7 @@ INTEGER_TEXT = re.compile(r"[0-9]+")
 class _Converter:
     def __init__(self):
         self.locations: Dict[str, str] = {}
+        self.version = 0  # the root's version attribute, read before any child element
 
     # -- value conversion --------------------------------------------------------------------------
     @staticmethod
@@ -91,6 +93,8 @@ class _Converter:
                 return False
             raise SceneError(f"expected true or false, got {text!r}", where)
         if kind == VECTOR:
+            if text.strip() == "anchor":  # version 4: solved from the object's anchors (the
+                return "anchor"          # builder says where that is allowed)
             return self._numbers(text, where)
         if kind == AXIS:
             return int(text) if INTEGER_TEXT.fullmatch(text.strip()) else text.strip()
@@ -142,6 +146,7 @@ class _Converter:
         for k, v in el.attrib.items():
             if k == "version":
                 tree["maxpath"] = int(v) if INTEGER_TEXT.fullmatch(v.strip()) else v
+                self.version = tree["maxpath"] if isinstance(tree["maxpath"], int) else 0
             else:
                 tree[k] = v
         self._mark("", path)
@@ -290,6 +295,7 @@ class _Converter:
         self._mark(ptr, path)
         times: list = []
         mats: list = []
+        camera: Dict[str, list] = {}
         for tel, tpath in self._children(el, path):
             if tel.tag != "transform":
                 raise SceneError(f"expected <transform time=...> elements, got <{tel.tag}>", tpath)
@@ -297,9 +303,29 @@ class _Converter:
             self._mark(join(join(ptr, "times"), len(times)), f"{tpath}@time")
             if tel.get("time") is None:
                 raise SceneError("missing required attribute 'time'", tpath)
+            for key in CAMERA_REFERENCE if self.version >= 4 else ():  # what 3ds Max reported
+                if (tel.get(key) is None) != (key not in camera) and times:
+                    raise SceneError(f"every <transform> of a reference gives {key}= or none does",
+                                     f"{tpath}@{key}" if tel.get(key) is not None else tpath)
+                if tel.get(key) is not None:
+                    self._mark(join(join(ptr, key), len(times)), f"{tpath}@{key}")
+                    self._mark(join(ptr, key), f"{tpath}@{key}")
+                    camera.setdefault(key, []).append(self._number(tel.get(key), f"{tpath}@{key}"))
             times.append(self._number(tel.get("time"), f"{tpath}@time"))
             mats.append(self._matrix(tel.text, tpath))
-        return {"times": times, "transforms": mats}
+        return {"times": times, "transforms": mats, **camera}
+
+    def anchor(self, el, path, ptr):
+        """Version 4: <anchor time="..">12 numbers</anchor>, a child of <object>."""
+        self._mark(ptr, path)
+        self._mark(join(ptr, "time"), f"{path}@time")
+        for key in el.attrib:
+            if key != "time":
+                raise SceneError(f"unknown attribute {key}= (expected time=)", f"{path}@{key}")
+        if el.get("time") is None:
+            raise SceneError("missing required attribute 'time'", path)
+        return {"time": self._number(el.get("time"), f"{path}@time"),
+                "transform": self._matrix(el.text, path)}
 
     def camera(self, el, path, ptr):
         """<camera fov=".." fov_type=".." ...>, the fov an attribute or a curve element."""
@@ -423,6 +449,10 @@ class _Converter:
             elif child.tag == "inherit":
                 self._mark(cptr, cpath)
                 self._once(d, "inherit", self._attrs(child, cpath), cpath)
+            elif child.tag == "anchor":
+                anchors = d.setdefault("anchors", [])
+                self._mark(join(ptr, "anchors"), cpath)
+                anchors.append(self.anchor(child, cpath, join(join(ptr, "anchors"), len(anchors))))
             else:
                 self.unknown_child(d, child, cpath, ptr)
         return d

@@ -39,11 +39,24 @@ def path_constraint(v, ptr, ctx, tb, shapes: Dict[str, Shape], time: Time):
         allow_upside_down=f.opt("allow_upside_down", False, boolean),
         constant_velocity=f.opt("constant_velocity", True, boolean),
         loop=f.opt("loop", True, boolean), relative=f.opt("relative", False, boolean),
-        relative_offset=f.opt("relative_offset", (0.0, 0.0, 0.0), vector, 3),
         axis=f.opt("axis", 0, axis), flip=f.opt("flip", False, boolean))
+    offset, anchored = f.anchorable("relative_offset", (0.0, 0.0, 0.0), vector, 3)
+    if anchored and not fields["relative"]:
+        raise SceneError('relative_offset is "anchor" but relative is off: the offset is only added '
+                         'with relative on (semantics 5), so nothing could solve it', f.at("relative_offset"))
     if any(p is None for p in paths):  # validate mode: each bad path was reported on its own
         raise Consequence("a path has problems", f.at("paths"))
-    return PathConstraint(tuple(paths), percent, **fields)
+    return PathConstraint(tuple(paths), percent, relative_offset=offset,
+                          anchored=("relative_offset",) if anchored else (), **fields)
+
+
+def with_base(pc: PathConstraint, f: Fields) -> PathConstraint:
+    """The path constraint with the base position beside it in the file (the object's own, or a
+    list layer's): a number triple or, version 4, "anchor"."""
+    base, anchored = f.anchorable("base_position", None, vector, 3)
+    if anchored:
+        return replace(pc, base_position=(0.0, 0.0, 0.0), anchored=pc.anchored + ("base_position",))
+    return pc if base is None else replace(pc, base_position=base)
 
 
 def _path_target(p, pp, ctx, tb, shapes):
@@ -73,10 +86,7 @@ def _position_layer(v, ptr, ctx, tb, shapes, time):
         raise SceneError("a position layer holds exactly one of 'path_constraint' and 'position'"
                          + (", got both" if len(given) == 2 else ""), ptr)
     if given[0] == "path_constraint":
-        controller = f.req("path_constraint", path_constraint, ctx, tb, shapes, time)
-        base = f.opt("base_position", None, vector, 3)
-        if base is not None:
-            controller = replace(controller, base_position=base)
+        controller = with_base(f.req("path_constraint", path_constraint, ctx, tb, shapes, time), f)
     else:
         if "base_position" in f.d:
             raise SceneError("base_position goes with a path_constraint layer", f.at("base_position"))
@@ -119,13 +129,22 @@ def look_at(v, ptr, ctx, tb, shapes=None, time=None):
             raise SceneError(f"{t.node!r} is a target twice (also at {f.at('targets')}/{seen[t.node]}): "
                              "3ds Max refuses that", join(join(f.at("targets"), i), "node"))
         seen[t.node] = i
+    relative = f.opt("relative", False, boolean)
+    offsets, anchored = {}, []
+    for key, used in (("relative_offset", relative), ("orientation_offset", not relative)):
+        offsets[key], solve = f.anchorable(key, IDENTITY_QUAT, quaternion)
+        if solve and not used:
+            raise SceneError(f'{key} is "anchor" but relative (Keep Initial Offset) is '
+                             f'{"off" if relative is False else "on"}: that offset is not used then '
+                             "(semantics 15.4), so nothing could solve it", f.at(key))
+        if solve:
+            anchored.append(key)
     return LookAt(targets, f.opt("target_axis", 0, axis), f.opt("target_axis_flip", False, boolean),
                   f.opt("upnode", None, string, "a node's or object's name"),
                   f.opt("up_control", "axis_alignment", choice, UP_CONTROLS),
                   f.opt("upnode_axis", 2, axis), f.opt("source_up_axis", 2, axis),
-                  f.opt("source_up_axis_flip", False, boolean), f.opt("relative", False, boolean),
-                  f.opt("relative_offset", IDENTITY_QUAT, quaternion),
-                  f.opt("orientation_offset", IDENTITY_QUAT, quaternion))
+                  f.opt("source_up_axis_flip", False, boolean), relative,
+                  anchored=tuple(anchored), **offsets)
 
 
 def _rotation_layer(v, ptr, ctx, tb, shapes, time):

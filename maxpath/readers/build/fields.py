@@ -6,7 +6,7 @@ from __future__ import annotations
 import difflib
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from ...diagnostics import Diagnostic
 from ...errors import SceneError
@@ -24,6 +24,7 @@ class BuildContext:
 
     xml: bool = False                            # messages name XML elements and attributes
     failed_names: set = field(default_factory=set)  # validate mode: shapes that failed to build
+    anchored: bool = False                       # version 4: some field is "anchor" (solve at the end)
 
     def name(self, key: str) -> str:
         """A field as the user wrote it: a JSON key, or an XML element or attribute."""
@@ -93,7 +94,7 @@ XML_ELEMENTS = {"paths": "<path>", "keys": "<key>", "knots": "<knot>", "splines"
                 "position_list": "<position_list>", "rotation_list": "<rotation_list>",
                 "look_at": "<look_at>", "look_at_controller": "<look_at_controller>",
                 "local_transform": "<local_transform>", "inherit": "<inherit>", "position": "<position>",
-                "rotation": "<rotation>"}
+                "rotation": "<rotation>", "anchors": "<anchor>"}
 
 
 # Numbers beyond this overflow float64 arithmetic in products of a few of them (a point times a
@@ -249,31 +250,62 @@ class Fields:
             names = [self.ctx.name(k) for k in missing]
             raise SceneError(f"missing required fields {', '.join(names[:-1])} and {names[-1]}", self.ptr)
 
+    def _anchor(self, key, e: SceneError) -> SceneError:
+        """The error for a field that failed to read, said plainly when it is "anchor" in a
+        field that cannot be solved from anchors (semantics 16.1)."""
+        if self.d.get(key) != ANCHOR or type(e) is not SceneError:
+            return e
+        if self.ctx.version < 4:
+            return SceneError(f"{ANCHOR_NEEDS_V4} ({self.ctx.name(key)} cannot be one in any version)",
+                              self.at(key))
+        return SceneError(f'{self.ctx.name(key)} cannot be "anchor": {ANCHOR_FIELDS}', self.at(key))
+
     def req(self, key, fn: Callable, *args):
         if key not in self.d:
             raise SceneError(f"missing required field {self.ctx.name(key)}", self.ptr)
-        if self.ctx.collect is None:
-            return fn(self.d[key], self.at(key), *args)
         try:
             return fn(self.d[key], self.at(key), *args)
         except Consequence:
             raise
-        except SceneError as e:  # validate mode: record it; the item cannot be built without it
+        except SceneError as e:
+            e = self._anchor(key, e)
+            if self.ctx.collect is None:
+                raise e from None
+            # validate mode: record it; the item cannot be built without it
             self.ctx.collect.append(e)
             raise Consequence(e.message, e.location) from None
 
     def opt(self, key, default, fn: Callable, *args):
         if key not in self.d:
             return default
-        if self.ctx.collect is None:
-            return fn(self.d[key], self.at(key), *args)
         try:
             return fn(self.d[key], self.at(key), *args)
         except Consequence:  # its own problems are recorded: go on with the default
             return default
-        except SceneError as e:  # validate mode: record it and go on with the default
-            self.ctx.collect.append(e)
+        except SceneError as e:
+            e = self._anchor(key, e)
+            if self.ctx.collect is None:
+                raise e from None
+            self.ctx.collect.append(e)  # validate mode: record it and go on with the default
             return default
+
+    def anchorable(self, key, default, fn: Callable, *args) -> Tuple[Any, bool]:
+        """A constant that a version 4 file may give as "anchor" (semantics 16): (``default``,
+        True) then, the solve's X = 0 until the reader solves it; else (the field, False)."""
+        if self.d.get(key) != ANCHOR:
+            return self.opt(key, default, fn, *args), False
+        if self.ctx.version < 4:
+            self.ctx.fail(SceneError(ANCHOR_NEEDS_V4, self.at(key)))
+            return default, False
+        self.ctx.anchored = True
+        return default, True
+
+
+ANCHOR = "anchor"  # version 4: a constant solved from the object's anchors (semantics 16)
+ANCHOR_NEEDS_V4 = '"anchor" needs format version 4 (declare "maxpath": 4)'
+ANCHOR_FIELDS = ("only a path constraint's relative_offset (with relative on), a base_position and a "
+                 "look-at's relative_offset (with relative on) or orientation_offset (with it off) "
+                 "may be solved from anchors (semantics 16.1)")
 
 
 def sampled(v, ptr, ctx, key: str, item, what: str):
@@ -301,6 +333,15 @@ def needs_v3(f: "Fields", ctx: BuildContext, keys) -> None:
     for k in keys:
         if k in f.d:
             raise SceneError(f"field {k!r} needs format version 3 (declare \"maxpath\": 3)", f.at(k))
+
+
+def needs_v4(f: "Fields", ctx: BuildContext, keys) -> None:
+    """Version 4 fields in an older file are an error."""
+    if ctx.version >= 4:
+        return
+    for k in keys:
+        if k in f.d:
+            raise SceneError(f"field {k!r} needs format version 4 (declare \"maxpath\": 4)", f.at(k))
 
 
 def unique(items, ptr, kind):

@@ -8,7 +8,7 @@ from ...model import IDENTITY_MATRIX3, ConstantCurve, INHERIT_ALL, LookAtControl
 from .fields import Fields, axis, boolean, gltf_node, needs_v3, string
 from .curves import curve
 from .shapes import transform_value
-from .values import camera, inherit_flags, local_scale, prim_path, reference, vector_source
+from .values import camera, camera_reference, inherit_flags, local_scale, prim_path, reference, vector_source
 
 
 V3_NODE_FIELDS = ("local_transform", "look_at_controller", "inherit", "reference")
@@ -41,11 +41,14 @@ def build_node(v, ptr, ctx, tb):
     if "inherit" in f.d and "local_transform" not in f.d:
         raise SceneError("inherit goes with a local_transform (a look_at_controller node inherits "
                          "everything: semantics 12.4)", f.at("inherit"))
-    return Node(f.req("name", string), f.opt("parent", None, string, "a node's name"),
-                f.opt("transform", IDENTITY_MATRIX3, transform_value, ctx),
-                f.opt("camera", None, camera, ctx, tb), f.opt("prim_path", None, prim_path),
-                f.opt("gltf_node", None, gltf_node),
-                local_transform=f.opt("local_transform", None, transform_value, ctx),
-                look_at_controller=f.opt("look_at_controller", None, look_at_controller, ctx, tb),
-                inherit=f.opt("inherit", INHERIT_ALL, inherit_flags, ctx),
-                reference=f.opt("reference", None, reference, ctx))
+    out = Node(f.req("name", string), f.opt("parent", None, string, "a node's name"),
+               f.opt("transform", IDENTITY_MATRIX3, transform_value, ctx),
+               f.opt("camera", None, camera, ctx, tb), f.opt("prim_path", None, prim_path),
+               f.opt("gltf_node", None, gltf_node),
+               local_transform=f.opt("local_transform", None, transform_value, ctx),
+               look_at_controller=f.opt("look_at_controller", None, look_at_controller, ctx, tb),
+               inherit=f.opt("inherit", INHERIT_ALL, inherit_flags, ctx),
+               reference=f.opt("reference", None, reference, ctx))
+    if ctx.version >= 4:
+        camera_reference(out, ptr)
+    return out

@@ -21,18 +21,18 @@ SOURCE_FIELDS = ("application", "file", "exported", "exporter")
 ROOT_FIELDS = ("maxpath", "source", "units", "time", "shapes", "objects", "nodes")
 
 
-VERSIONS = (1, 2, 3)
+VERSIONS = (1, 2, 3, 4)
 
 
 def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Scene:
     f = Fields(tree, "", ctx, ROOT_FIELDS, "an object at the root")
     if "maxpath" not in f.d:
-        raise SceneError("missing required field 'maxpath' (the format version, 1, 2 or 3): is this "
+        raise SceneError("missing required field 'maxpath' (the format version, 1 to 4): is this "
                          "a maxpath scene?", "")
     version = f.d["maxpath"]
     if isinstance(version, bool) or version not in VERSIONS:
-        raise SceneError(f"unsupported format version {version!r} (this maxpath reads versions 1, 2 "
-                         "and 3)", f.at("maxpath"))
+        raise SceneError(f"unsupported format version {version!r} (this maxpath reads versions 1, 2, "
+                         "3 and 4)", f.at("maxpath"))
     ctx.version = int(version)
     needs_v2(f, ctx, ("nodes",))
     source = f.opt("source", {}, obj)
@@ -70,9 +70,16 @@ def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Sce
     guard(ctx, unique, objects, f.at("objects"), "object")
     raw_nodes = f.opt("nodes", [], arr, "an array of nodes", 0, ctx.limits.max_objects, "node")
     nodes = [guard(ctx, build_node, n, join(f.at("nodes"), i), ctx, tb) for i, n in enumerate(raw_nodes)]
+    errors = len(ctx.collect or ())
     guard(ctx, check_hierarchy, nodes, objects, f.at("nodes"), f.at("objects"), ctx.version,
-           ctx.limits.max_depth)
+          ctx.limits.max_depth)
+    linked = len(ctx.collect or ()) == errors  # names resolve, no cycle: an order exists (13)
     good_objects = [o for o in objects if o is not None]
     good_nodes = [n for n in nodes if n is not None]
-    return Scene(tuple(good_shapes), tuple(good_objects), Units(meters), time, dict(source),
-                 ctx.version, file, tuple(good_nodes))
+    scene = Scene(tuple(good_shapes), tuple(good_objects), Units(meters), time, dict(source),
+                  ctx.version, file, tuple(good_nodes))
+    if ctx.anchored and linked:
+        from ...anchors import solve_anchors  # numpy and the evaluator: only for version 4 anchors
+        pointers = {o.name: join(f.at("objects"), i) for i, o in enumerate(objects) if o is not None}
+        scene = solve_anchors(scene, pointers, ctx.fail)
+    return scene

@@ -5,22 +5,60 @@ from __future__ import annotations
 import re
 
 from ...errors import SceneError
-from ...model import (Camera, ConstantCurve, Curve, FOV_TYPES, Inherit, Reference, SampledCurve,
+from ...model import (Anchor, Camera, ConstantCurve, Curve, FOV_TYPES, Inherit, Reference, SampledCurve,
                       SampledQuaternions, SampledVectors, VectorCurves)
 from .fields import (Fields, MAX_MAGNITUDE, arr, booleans3, choice, join, matrix3, number, positive,
                      quaternion, sampled, string, type_name, vector, vector3, within)
 from .curves import curve
 
 
+# version 4: what 3ds Max reported of a camera at each reference time (scene-format "Version 4")
+CAMERA_REFERENCE = {"fov": within(1e-9, 180.0 - 1e-9, "a field of view between 0 and 180 degrees"),
+                    "aspect": within(1e-6, 1e6, "an aspect from 1e-6 to 1e6"),
+                    "near": within(0.0, MAX_MAGNITUDE, "a number >= 0"), "far": positive}
+
+
 def reference(v, ptr, ctx):
-    f = Fields(v, ptr, ctx, ("times", "transforms"), "a reference object")
+    allowed = ("times", "transforms") + (tuple(CAMERA_REFERENCE) if ctx.version >= 4 else ())
+    f = Fields(v, ptr, ctx, allowed, "a reference object")
     times = f.req("times", arr, "an array of times", 1, ctx.limits.max_keys, "time")
     mats = f.req("transforms", arr, "an array of Matrix3", 1, ctx.limits.max_keys, "transform")
     if len(times) != len(mats):
         raise SceneError(f"expected as many transforms as times ({len(times)}), got {len(mats)}",
                          f.at("transforms"))
+    lens = {}
+    for key, check in CAMERA_REFERENCE.items():
+        if key in f.d:
+            raw = f.req(key, arr, "an array of numbers, one per time")
+            if len(raw) != len(times):
+                raise SceneError(f"expected one value per time ({len(times)}), got {len(raw)}", f.at(key))
+            lens[key] = tuple(check(x, join(f.at(key), i)) for i, x in enumerate(raw))
+    if ("near" in lens) != ("far" in lens):
+        raise SceneError("near and far go together (3ds Max's manual clipping planes)",
+                         f.at("far" if "near" in lens else "near"))
     return Reference(tuple(number(t, join(f.at("times"), i)) for i, t in enumerate(times)),
-                     tuple(matrix3(m, join(f.at("transforms"), i)) for i, m in enumerate(mats)))
+                     tuple(matrix3(m, join(f.at("transforms"), i)) for i, m in enumerate(mats)), **lens)
+
+
+def camera_reference(item, ptr: str) -> None:
+    """A reference's camera values belong to a camera (scene-format "Version 4")."""
+    ref = item.reference
+    if ref is not None and item.camera is None:
+        given = [k for k in CAMERA_REFERENCE if getattr(ref, k) is not None]
+        if given:
+            raise SceneError(f"the reference gives {', '.join(given)} but the item is not a camera",
+                             join(join(ptr, "reference"), given[0]))
+
+
+def anchors(v, ptr, ctx) -> tuple:
+    """Version 4: the object's world transforms as 3ds Max evaluated them (semantics 16)."""
+    raw = arr(v, ptr, "an array of anchors", 1, ctx.limits.max_keys, "anchor")
+    out = []
+    for i, a in enumerate(raw):
+        f = Fields(a, join(ptr, i), ctx, ("time", "transform"), "an anchor object")
+        f.need("time", "transform")
+        out.append(Anchor(f.req("time", number), f.req("transform", matrix3)))
+    return tuple(out)
 
 
 def local_rotation(v, ptr, ctx):
