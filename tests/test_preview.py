@@ -104,7 +104,9 @@ def test_the_title_and_the_legend_give_one_spacing(tmp_path, monkeypatch):
     render_preview(scene, str(tmp_path / "p.png"), axes_every=20)
     fig = seen["fig"]
     assert "axes every 20 frames" in fig._suptitle.get_text()
-    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    # the views' legend: in its own row (the axes without a title, below the views)
+    (legend,) = [[t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.axes
+                 if ax.get_legend() is not None and not ax.axison]
     assert any(t.endswith(": every 20 frames") for t in legend), legend
     assert not [t for t in legend if "every" in t and not t.endswith("every 20 frames")]
     real_close(fig)
