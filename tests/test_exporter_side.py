@@ -19,6 +19,7 @@ EXPORTER = os.path.join(ROOT, "exporters", "3dsmax", "maxpath_export.ms")
 SELFTEST = os.path.join(ROOT, "exporters", "3dsmax", "tests", "maxpath_selftest.ms")
 SAMPLE = os.path.join(ROOT, "samples", "exporter_output.json")
 RIG_SAMPLE = os.path.join(ROOT, "samples", "exporter_output_rig.json")
+V4_SAMPLE = os.path.join(ROOT, "samples", "exporter_output_v4.json")
 
 
 def run(*args):
@@ -55,7 +56,7 @@ def _script_fields(path):
 
 
 def test_every_field_of_the_shipped_samples_is_one_the_script_writes():
-    for path in (SAMPLE, RIG_SAMPLE):
+    for path in (SAMPLE, RIG_SAMPLE, V4_SAMPLE):
         with open(path, encoding="utf-8") as fh:
             sample = json.load(fh)
         missing = _keys(sample) - _script_fields(EXPORTER)
@@ -85,6 +86,63 @@ def test_the_script_writes_every_part_of_version_4():
         assert f'\\"{member}\\": \\"anchor\\"' in text
     assert '\\"%\\": \\"anchor\\"}" (if la.relative then "relative_offset" else "orientation_offset")' in text
     assert 'exporterName = "maxpath_export.ms 4.0"' in text
+
+
+def _anchored(tree, at=""):
+    """(JSON pointer, value) of every "anchor" in a tree."""
+    if tree == "anchor":
+        yield at
+    elif isinstance(tree, dict):
+        for k, v in tree.items():
+            yield from _anchored(v, f"{at}/{k}")
+    elif isinstance(tree, list):
+        for i, v in enumerate(tree):
+            yield from _anchored(v, f"{at}/{i}")
+
+
+def test_the_v4_sample_follows_version_4():
+    """samples/exporter_output_v4.json as scene-format.md "Version 4" has it: "anchor" only in
+    the four fields that may hold one, at most one translation and one rotation unknown per
+    object, anchors (frames in the range, Matrix3 transforms) wherever a field is "anchor", and a
+    camera's reference values aligned with its times."""
+    with open(V4_SAMPLE, encoding="utf-8") as fh:
+        tree = json.load(fh)
+    assert tree["maxpath"] == 4 and tree["source"]["exporter"] == "maxpath_export.ms 4.0"
+    assert list(tree)[-2:] == ["source", "maxpath"]  # written last, as the streaming exporter does
+    translation = re.compile(r"^(/path_constraint/relative_offset|/base_position|"
+                             r"/position_list/layers/\d+/(path_constraint/relative_offset|base_position))$")
+    rotation = re.compile(r"^(/look_at|/rotation_list/layers/\d+/look_at)/(relative_offset|orientation_offset)$")
+    start, end = tree["time"]["start"], tree["time"]["end"]
+    kinds = set()
+    for obj in tree["objects"]:
+        found = list(_anchored(obj))
+        t = [p for p in found if translation.match(p)]
+        r = [p for p in found if rotation.match(p)]
+        assert sorted(t + r) == sorted(found), f"{obj['name']}: anchors in fields that may not hold one: {found}"
+        assert len(t) <= 1 and len(r) <= 1, obj["name"]
+        for p in r:  # relative_offset with Keep Initial Offset, orientation_offset without
+            la = obj["look_at"] if p.startswith("/look_at") else None
+            if la is not None:
+                assert ("relative_offset" in p) == la["relative"]
+        for p in t:
+            if p.endswith("relative_offset"):
+                assert obj["path_constraint"]["relative"] is True
+        if found:
+            assert obj["anchors"], obj["name"]
+            for a in obj["anchors"]:
+                assert start <= a["time"] <= end
+                assert len(a["transform"]) == 4 and all(len(row) == 3 for row in a["transform"])
+            kinds.update("translation" if p in t else "rotation" for p in found)
+        cam = obj.get("camera")
+        if cam is not None:
+            ref = obj["reference"]
+            for field in ("fov", "aspect", "near", "far"):
+                assert len(ref[field]) == len(ref["times"]), field
+            assert 0 < min(ref["fov"]) and max(ref["fov"]) < 180
+    assert kinds == {"translation", "rotation"}
+    # the crate's base position is anchored where every weight is 0, as the exporter picks it
+    (crate,) = [o for o in tree["objects"] if o["name"] == "Crate"]
+    assert [a["time"] for a in crate["anchors"]] == [20]
 
 
 def test_the_rig_sample_verifies_and_is_version_3():

@@ -248,6 +248,91 @@ def exporter_output_rig():
     return s
 
 
+def exporter_output_v4():
+    """A version 4 scene shaped exactly as maxpath_export.ms 4.0 writes one: the constants 3ds Max
+    hides written as "anchor" -- a car's Relative offset, a crate's base position (its weight
+    keyed to 0 from frame 20 to 30), a drone's Keep Initial Offset -- with the objects' own world
+    transforms at the anchor times (the start frame; the crate's first frame with every weight
+    0), and a camera whose reference block carries the field of view, aspect and clipping
+    3ds Max reports. Made without 3ds Max: the constants are chosen, the anchors and references
+    are maxpath's own evaluation of the scene with those constants, in float32 and printed with
+    9 significant digits as the exporter prints."""
+    import copy
+
+    import maxpath
+    import numpy as np
+    from maxpath.readers import loads_scene
+
+    def f32(v):
+        return float(f"{float(np.float32(v)):.9g}")
+
+    def linear(a, b):
+        return {"type": "linear", "keys": [{"time": 0, "value": a}, {"time": 60, "value": b}]}
+
+    def pc(shape, weight=50, **kw):
+        d = {"paths": [{"shape": shape, "weight": weight}], "percent": linear(0, 100),
+             "follow": True, "bank": False, "bank_amount": 0.5, "smoothness": 0.5,
+             "allow_upside_down": False, "constant_velocity": True, "loop": True, "relative": False}
+        d.update(kw)
+        d.setdefault("axis", "x")
+        d.setdefault("flip", False)
+        return d
+    identity = [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]]
+    road = smooth_loop([(0, 0, 0), (300, 120, 0), (600, -40, 10), (900, 60, 0)], closed=False)
+    rail = smooth_loop([(-100, -300, 80), (300, -250, 120), (700, -320, 90)], closed=False)
+    crate_weight = {"type": "linear", "keys": [{"time": 0, "value": 50}, {"time": 20, "value": 0},
+                                                {"time": 30, "value": 0}, {"time": 40, "value": 50}]}
+    offset_q = [0.0, 0.0, round(math.sin(math.radians(10)), 9), round(math.cos(math.radians(10)), 9)]
+    constants = {"car_offset": [0, 40, 5], "crate_base": [150, -60, 0], "drone_offset": offset_q}
+    v3 = {"maxpath": 3, "units": {"meters_per_unit": 0.0254}, "time": {"fps": 30, "start": 0, "end": 60},
+          "shapes": [{"name": "Road", "transform": identity, "splines": [road]},
+                     {"name": "Rail", "transform": identity, "splines": [rail]}],
+          "objects": [
+              {"name": "Car", "local_rotation": [0, 0, 0, 1], "local_scale": [1, 1, 1],
+               "path_constraint": pc("Road", relative=True, relative_offset=constants["car_offset"])},
+              {"name": "Crate", "local_rotation": [0, 0, 0, 1], "local_scale": [1, 1, 1],
+               "path_constraint": pc("Road", weight=crate_weight, percent=linear(10, 90), follow=False),
+               "base_position": constants["crate_base"]},
+              {"name": "Drone", "look_at": {
+                  "targets": [{"node": "Car", "weight": 50}], "target_axis": "x", "target_axis_flip": False,
+                  "up_control": "axis_alignment", "upnode_axis": "z", "source_up_axis": "z",
+                  "source_up_axis_flip": False, "relative": True, "relative_offset": constants["drone_offset"]},
+               "local_scale": [1, 1, 1], "path_constraint": pc("Rail", follow=False)},
+              {"name": "Dolly camera", "camera": {"fov": linear(50, 35), "fov_type": "horizontal",
+                                                  "aspect": 1.77777778, "film_width_mm": 36, "near": 1, "far": 20000},
+               "local_rotation": [0, 0, 0, 1], "local_scale": [1, 1, 1],
+               "path_constraint": pc("Rail", axis="z", flip=True)}]}
+    ev = maxpath.evaluate(loads_scene(json.dumps(v3).encode()))
+
+    def world(name, frame):
+        m = ev.motion(name)
+        i = list(m.frames).index(frame)
+        return [[f32(v) for v in row] for row in np.asarray(m.matrices[i])]
+    s = copy.deepcopy(v3)
+    s.pop("maxpath")
+    objs = {o["name"]: o for o in s["objects"]}
+    objs["Car"]["path_constraint"]["relative_offset"] = "anchor"
+    objs["Crate"]["base_position"] = "anchor"
+    objs["Drone"]["look_at"]["relative_offset"] = "anchor"
+    anchors = {"Car": [0], "Crate": [20], "Drone": [0]}
+    refs = _float32_reference(v3, list(objs))
+    for name, o in objs.items():
+        if name in anchors:
+            o["anchors"] = [{"time": t, "transform": world(name, t)} for t in anchors[name]]
+        o["reference"] = refs[name]
+    cam = objs["Dolly camera"]
+    frames = cam["reference"]["times"]
+    cam["reference"]["fov"] = [f32(50 + (35 - 50) * f / 60.0) for f in frames]
+    cam["reference"]["aspect"] = [f32(1.77777778)] * len(frames)
+    cam["reference"]["near"] = [1.0] * len(frames)
+    cam["reference"]["far"] = [20000.0] * len(frames)
+    s["source"] = {"application": "3ds Max 2025 (release 27000)",
+                   "file": "C:\\projects\\shot030\\convoy_v001.max",
+                   "exported": "2026-12-01T10:00:00Z", "exporter": "maxpath_export.ms 4.0", "warnings": []}
+    s["maxpath"] = 4
+    return s
+
+
 def _quat_rows(rows):
     from maxpath.rotations import rows_to_quaternions
     import numpy as np
@@ -412,6 +497,7 @@ def bobbing_boat():
 SAMPLES = {"aircraft_circuit": aircraft, "roller_coaster_loop": coaster, "camera_dolly": dolly,
            "blend_two_paths": blend, "relative_offset": relative, "patrol_line_segments": patrol,
            "exporter_output": exporter_output, "exporter_output_rig": exporter_output_rig,
+           "exporter_output_v4": exporter_output_v4,
            "walkthrough_camera": walkthrough,
            "vehicle_on_rig": vehicle_on_rig, "car_with_wheels": car_with_wheels,
            "coaster_target_camera": coaster_target_camera, "bobbing_boat": bobbing_boat}
