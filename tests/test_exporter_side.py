@@ -145,6 +145,27 @@ def test_the_v4_sample_follows_version_4():
     assert [a["time"] for a in crate["anchors"]] == [20]
 
 
+def test_the_v4_sample_solves_to_its_constants_bakes_and_verifies(tmp_path):
+    """maxpath reads the v4 sample as the exporter writes it, solves each anchored constant back
+    to the one the scene was made with, and matches its reference blocks (transforms and the
+    camera's own values)."""
+    r = run("info", V4_SAMPLE)
+    assert r.exit_code == 0, r.output
+    assert "path_constraint/relative_offset = [0, 40, 5], solved from the anchor at 0" in r.output
+    assert "base_position = [150, -60, 0], solved from the anchor at 20" in r.output
+    assert re.search(r"look_at/relative_offset = \[[-0-9.e]+, [-0-9.e]+, 0\.17364817\d*, 0\.98480775\d*\], "
+                     r"solved from the anchor at 0", r.output), r.output
+    r = run("verify", V4_SAMPLE)
+    assert r.exit_code == 0, r.output
+    assert "same within tolerance" in r.output
+    for field in ("fov", "aspect", "near", "far"):
+        assert f"Dolly camera: camera {field}: 61 frames" in r.output
+    out = tmp_path / "convoy.usda"
+    r = run("bake", V4_SAMPLE, "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert out.exists()
+
+
 def test_the_rig_sample_verifies_and_is_version_3():
     with open(RIG_SAMPLE, encoding="utf-8") as fh:
         tree = json.load(fh)
