@@ -121,7 +121,8 @@ def main(argv=None):
             glb, _ = process([sys.executable, "-m", "maxpath.cli", "bake", src, "-q", "-o", outs[1]],
                              args.repeat, outs[1])
             rows.append((objects, load, usdc, glb))
-            print(f"   {f'{objects:,} x {frames:,}':>24} {load:7.2f}s {usdc:8.2f}s {glb:8.2f}s   {mem:5.0f} MB")
+            size = f"{objects:,} x {frames:,}"
+            print(f"   {size:>24} {load:7.2f}s {usdc:8.2f}s {glb:8.2f}s   {mem:5.0f} MB")
         (o1, l1, u1, g1), (on, ln, un, gn) = rows[0], rows[-1]
         per = lambda a, b: (b - a) / (on - o1) * 1e6  # noqa: E731
         print(f"   per-object overhead: load {per(l1, ln):.0f} us, bake .usdc {per(u1, un):.0f} us, "

@@ -29,14 +29,16 @@ def main(argv=None):
     exe = [sys.executable, "-m", "maxpath.cli"]
     with tempfile.TemporaryDirectory() as d:
         src = scene_file(d, "long.json", scene("follow_bank", args.frames, args.objects))
-        rows = [("load + evaluate only (the floor)", process([sys.executable, "-c", EVAL_ONLY, src], args.repeat))]
+        rows = [("load + evaluate only (the floor)",
+                 process([sys.executable, "-c", EVAL_ONLY, src], args.repeat))]
         for label, out, extra in [(".usdc (value clips, the default)", "a.usdc", []),
                                   (".usda (value clips, the default)", "a.usda", []),
                                   (".glb", "a.glb", [])] + (
                 [(".usdc as one layer (--clip-frames 0)", "one.usdc", ["--clip-frames", "0"])]
                 if args.single_layer else []):
             target = os.path.join(d, out)
-            rows.append((label, process(exe + ["bake", src, "-o", target, "-q", *extra], args.repeat, target)))
+            rows.append((label, process(exe + ["bake", src, "-o", target, "-q", *extra], args.repeat,
+                                        target)))
     ev_time, ev_peak = rows[0][1]
     print(f"{args.objects} objects x {args.frames} frames = {args.objects * args.frames:,} object-frames, "
           f"follow + bank (best of {args.repeat})")

@@ -50,7 +50,7 @@ def main(argv=None):
             work = entities * args.frames
             ev = best(lambda s=scene: maxpath.evaluate(s), args.repeat)
             out = os.path.join(d, "b.glb")
-            bake = best(lambda s=scene: maxpath.bake(s, out), args.repeat)
+            bake = best(lambda s=scene, o=out: maxpath.bake(s, o), args.repeat)
             rows.append((label, entities, work, ev, bake))
     base_ev, base_bake = rows[0][3] / rows[0][2], rows[0][4] / rows[0][2]
     print(f"{args.objects} objects x {args.frames} frames (best of {args.repeat}); ratios are per "

@@ -20,6 +20,7 @@ import os
 import subprocess
 import sys
 import tempfile
+from pathlib import Path
 
 import numpy as np
 
@@ -68,10 +69,10 @@ def check(scene_path: str, baked: str, blender_python: str, tmp: str) -> list:
                               for f in frames]
     fr = os.path.join(tmp, "frames.json")
     out = os.path.join(tmp, "blender.json")
-    json.dump(blender_frames, open(fr, "w"))
+    Path(fr).write_text(json.dumps(blender_frames))
     subprocess.run([blender_python, os.path.join(HERE, "blender_dump.py"), baked, fr, out], check=True,
                    capture_output=True)
-    got = json.load(open(out))
+    got = json.loads(Path(out).read_text())
     rows = []
     mpu = scene.units.meters_per_unit
     for name, bname in blender_names(baked, ev.entities).items():
@@ -92,7 +93,8 @@ def check(scene_path: str, baked: str, blender_python: str, tmp: str) -> list:
             axes = m[k][:3, :3].T
             a = axes / np.linalg.norm(axes, axis=1)[:, None]
             e = w[:3] / np.linalg.norm(w[:3], axis=1)[:, None]
-            rot_err = max(rot_err, float(np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", a, e), -1, 1))).max()))
+            cosines = np.clip(np.einsum("ij,ij->i", a, e), -1, 1)
+            rot_err = max(rot_err, float(np.degrees(np.arccos(cosines)).max()))
         status = "ok" if pos_err < 1e-4 and rot_err < 0.01 else "DIFFERENT"
         if not glb:
             playing = "time samples (USD)"
@@ -140,7 +142,8 @@ def main(argv=None):
                     maxpath.bake(scene, baked)
                 elif target == "clips":
                     from maxpath.formats.usd import UsdOptions
-                    maxpath.bake(scene, baked, maxpath.BakeOptions(outputs=(UsdOptions(clip_frames=args.clip_frames),)))
+                    clips = UsdOptions(clip_frames=args.clip_frames)
+                    maxpath.bake(scene, baked, maxpath.BakeOptions(outputs=(clips,)))
                 else:
                     maxpath.bake_onto_asset(scene, baked, target)
                 print(f"{os.path.basename(s)} -> {os.path.basename(baked)}")

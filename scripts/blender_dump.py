@@ -9,13 +9,14 @@ scripts/blender_check.py runs it and compares the result with maxpath's own eval
 import json
 import os
 import sys
+from pathlib import Path
 
 import bpy
 
 
 def main():
     path, frames_json, out_json = sys.argv[1], sys.argv[2], sys.argv[3]
-    frames = json.load(open(frames_json))
+    frames = json.loads(Path(frames_json).read_text())
     bpy.ops.wm.read_factory_settings(use_empty=True)
     ext = os.path.splitext(path)[1].lower()
     if ext in (".usd", ".usda", ".usdc", ".usdz"):
@@ -24,11 +25,13 @@ def main():
         bpy.ops.import_scene.gltf(filepath=path)
     scene = bpy.context.scene
     out = {"fps": scene.render.fps / scene.render.fps_base, "frame_start": scene.frame_start,
-           "frame_end": scene.frame_end, "objects": {}, "cameras": {}, "actions": [a.name for a in bpy.data.actions]}
+           "frame_end": scene.frame_end, "objects": {}, "cameras": {},
+           "actions": [a.name for a in bpy.data.actions]}
     objects = [o for o in scene.objects]
     for o in objects:
         ad = o.animation_data
-        out["objects"][o.name] = {"type": o.type, "matrices": [], "action": ad.action.name if ad and ad.action else None,
+        out["objects"][o.name] = {"type": o.type, "matrices": [],
+                                  "action": ad.action.name if ad and ad.action else None,
                                   "nla_tracks": [[t.name, t.mute] for t in ad.nla_tracks] if ad else []}
     for f in frames:
         whole = int(f // 1)

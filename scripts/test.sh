@@ -13,6 +13,6 @@ if ! command -v chromium >/dev/null 2>&1 && [ "$(id -u)" = 0 ] && command -v apt
   (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null) \
     || echo "scripts/test.sh: could not install chromium: the browser tests will be skipped" >&2
 fi
-python3 -m ruff check maxpath          # lint (pyproject.toml [tool.ruff])
+python3 -m ruff check .                # lint the whole repository (pyproject.toml [tool.ruff]; tests/js excluded)
 python3 -m mypy                        # types (pyproject.toml [tool.mypy])
 python3 -m pytest -n 2 "$@"

@@ -20,6 +20,7 @@ import os
 import subprocess
 import sys
 import tempfile
+from pathlib import Path
 
 import numpy as np
 
@@ -38,7 +39,7 @@ def digest(path):
 
 def cli(*args):
     p = subprocess.run([sys.executable, "-c", "from maxpath.cli import main; main()", *map(str, args)],
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, check=False)
     return p.returncode, p.stdout, p.stderr
 
 
@@ -74,7 +75,7 @@ def try_usd(path, scene, obj, limit, tmp):
     rows = []
     for n, key in enumerate(keys):
         mapping = os.path.join(tmp, "map.json")
-        json.dump({obj: key}, open(mapping, "w"))
+        Path(mapping).write_text(json.dumps({obj: key}))
         out = os.path.join(tmp, f"over{n}_{hashlib.sha1(path.encode()).hexdigest()[:8]}.usda")  # fresh layer
         code, _, err = cli("bake", scene, "--over", path, "--map", mapping, "-o", out)
         if code != 0:
@@ -106,7 +107,7 @@ def try_gltf(path, scene, obj, limit, tmp):
     rows = []
     for c in good + bad:
         mapping = os.path.join(tmp, "map.json")
-        json.dump({obj: int(c.key)}, open(mapping, "w"))
+        Path(mapping).write_text(json.dumps({obj: int(c.key)}))
         out = os.path.join(tmp, "onto" + os.path.splitext(path)[1])
         code, _, err = cli("bake", scene, "--onto", path, "--map", mapping, "-o", out)
         if code != 0:
@@ -116,7 +117,8 @@ def try_gltf(path, scene, obj, limit, tmp):
         same = (rin["errors"], rin["warnings"]) == (rout["errors"], rout["warnings"])
         dcode, _, _ = cli("diff", scene, out)
         rows.append((c.label, "ok" if same and dcode == 0 else "DIFFERENT",
-                     f"validator {rout['errors']}/{rout['warnings']} (model {rin['errors']}/{rin['warnings']}), "
+                     f"validator {rout['errors']}/{rout['warnings']} "
+                     f"(model {rin['errors']}/{rin['warnings']}), "
                      f"diff exit {dcode}"))
     rows.append(("(model)", "unchanged" if digest(path) == before else "MODIFIED", ""))
     return rows

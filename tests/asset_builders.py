@@ -56,7 +56,8 @@ def usd_asset(path, up="Z", meters_per_unit=0.0254, fps=30, parent_rotation=30.0
 
 def _png_1x1(rgb=(200, 30, 30)) -> bytes:
     def chunk(tag, data):
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+        crc = zlib.crc32(tag + data) & 0xFFFFFFFF
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", crc)
     raw = b"\x00" + bytes(rgb)
     return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 1, 1, 8, 2, 0, 0, 0))
             + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
@@ -111,14 +112,16 @@ def gltf_model(path, target="Box001", parent_rotation_deg=30.0, camera=None, ski
     spin = acc(np.array([[0, 0, 0, 1], [0, 0.7071068, 0, 0.7071068], [0, 1, 0, 0]], np.float32), "VEC4")
     move = acc(np.array([[0, 0, 0], [0, 1, 0], [0, 2, 0]], np.float32), "VEC3")
     samplers = [pygltflib.AnimationSampler(input=times, output=spin)]
-    channels = [pygltflib.AnimationChannel(sampler=0, target=pygltflib.AnimationChannelTarget(node=3, path="rotation"))]
+    channels = [pygltflib.AnimationChannel(sampler=0,
+                                           target=pygltflib.AnimationChannelTarget(node=3, path="rotation"))]
     if animate_target:
         samplers.append(pygltflib.AnimationSampler(input=times, output=move))
-        channels.append(pygltflib.AnimationChannel(sampler=1, target=pygltflib.AnimationChannelTarget(node=2, path="translation")))
+        channels.append(pygltflib.AnimationChannel(
+            sampler=1, target=pygltflib.AnimationChannelTarget(node=2, path="translation")))
     if animate_parent:
         samplers.append(pygltflib.AnimationSampler(input=times, output=move))
-        channels.append(pygltflib.AnimationChannel(sampler=len(samplers) - 1,
-                                                   target=pygltflib.AnimationChannelTarget(node=1, path="translation")))
+        channels.append(pygltflib.AnimationChannel(
+            sampler=len(samplers) - 1, target=pygltflib.AnimationChannelTarget(node=1, path="translation")))
     cameras = []
     if camera:
         cameras.append(pygltflib.Camera(type="perspective", perspective=pygltflib.Perspective(

@@ -16,7 +16,7 @@ def _node(script, *args, timeout=300):
     assert os.path.isdir(os.path.join(JS, "node_modules", "gltf-validator")), \
         "run `npm ci --prefix tests/js` (the README test command does)"
     out = subprocess.run([node, os.path.join(JS, script), *args], capture_output=True, text=True,
-                         timeout=timeout, cwd=JS)
+                         timeout=timeout, cwd=JS, check=False)
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
 
@@ -48,6 +48,6 @@ def gltf_transform(source, target, operation):
     assert node, "node is required for glTF Transform (the test command installs it)"
     out = subprocess.run([node, os.path.join(JS, "transform.mjs"), os.path.abspath(source),
                           os.path.abspath(target), operation], capture_output=True, text=True,
-                         timeout=300, cwd=JS)
+                         timeout=300, cwd=JS, check=False)
     assert out.returncode == 0, out.stderr
     return str(target)

@@ -5,11 +5,12 @@ import copy
 import glob
 import json
 import os
+from pathlib import Path
 
 from hypothesis import strategies as st
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SEEDS = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(ROOT, "samples", "*.json")))
+SEEDS = [json.loads(Path(p).read_text()) for p in sorted(glob.glob(os.path.join(ROOT, "samples", "*.json")))
          if os.path.getsize(p) < 200_000]
 
 ODD_VALUES = [None, True, False, 0, -1, 1e308, -1e308, 1e-320, 2 ** 63, "", "x", "nan", [], {},

@@ -400,7 +400,7 @@ def evaluate_frame(scene, obj, frame, info=None):
     if total <= 0:
         return list(obj.base_position), matmul3(local, kept)
     pos = [0.0, 0.0, 0.0]
-    for w, sh in zip(weights, shapes):
+    for w, sh in zip(weights, shapes, strict=False):
         pos = add(pos, mul(world_point(scene, sh, u, cv, t), w))
     pos = mul(pos, 1.0 / total)
     if pc.relative:
@@ -411,7 +411,7 @@ def evaluate_frame(scene, obj, frame, info=None):
     def chord(step):
         tan = [0.0, 0.0, 0.0]
         scale = 0.0
-        for w, sh in zip(weights, shapes):
+        for w, sh in zip(weights, shapes, strict=False):
             a = world_point(scene, sh, u + step, cv, t)
             b = world_point(scene, sh, u - step, cv, t)
             tan = add(tan, mul(sub(a, b), w))
@@ -450,7 +450,7 @@ def evaluate_frame(scene, obj, frame, info=None):
         acc = [0.0, 0.0, 0.0]
         kept = 0
         for j in range(1, 20):
-            if R <= 1e-12 * max(length(p) for p in v):
+            if 1e-12 * max(length(p) for p in v) >= R:
                 break  # the samples coincide: no normal
             term = cross(sub(v[j], c), sub(v[j - 1], c))
             if length(term) <= 1e-9 * R2:
@@ -566,7 +566,7 @@ def quat_of_rows(r):
 
 def slerp(q0, q1, f):
     """Shortest-arc slerp of unit quaternions."""
-    d = sum(a * b for a, b in zip(q0, q1))
+    d = sum(a * b for a, b in zip(q0, q1, strict=False))
     if d < 0:
         q1, d = [-c for c in q1], -d
     d = min(d, 1.0)
@@ -575,7 +575,7 @@ def slerp(q0, q1, f):
         w0, w1 = 1 - f, f
     else:
         w0, w1 = math.sin((1 - f) * theta) / math.sin(theta), math.sin(f * theta) / math.sin(theta)
-    q = [w0 * a + w1 * b for a, b in zip(q0, q1)]
+    q = [w0 * a + w1 * b for a, b in zip(q0, q1, strict=False)]
     n = math.sqrt(sum(c * c for c in q))
     return [c / n for c in q]
 
@@ -611,7 +611,7 @@ def node_world(scene, node, t):
         return [[(1 - f) * a[r][c] + f * b[r][c] for c in range(3)] for r in range(4)]
     q = slerp(quat_of_rows(ra), quat_of_rows(rb), f)
     rot = rotation_from_quat(q)
-    s = [(1 - f) * x + f * y for x, y in zip(sa, sb)]
+    s = [(1 - f) * x + f * y for x, y in zip(sa, sb, strict=False)]
     out = [mul(rot[k], s[k]) for k in range(3)]
     out.append([(1 - f) * a[3][c] + f * b[3][c] for c in range(3)])
     return out
@@ -622,10 +622,10 @@ def local_rotation_at(scene, obj, t):
     if not isinstance(v, SampledQuaternions):
         return rotation_from_quat(v)
     qs = []
-    for q in v.quaternions:
-        n = math.sqrt(sum(c * c for c in q))
-        q = [c / n for c in q]
-        if qs and sum(a * b for a, b in zip(q, qs[-1])) < 0:
+    for raw in v.quaternions:
+        n = math.sqrt(sum(c * c for c in raw))
+        q = [c / n for c in raw]
+        if qs and sum(a * b for a, b in zip(q, qs[-1], strict=False)) < 0:
             q = [-c for c in q]
         qs.append(q)
     if len(qs) == 1:
@@ -644,7 +644,7 @@ def local_scale_at(scene, obj, t):
         return list(vs[0])
     times = [exact_tick(scene, v.start + i * v.step) for i in range(len(vs))]
     i, f = sample_index(times, t)
-    return [(1 - f) * a + f * b for a, b in zip(vs[i], vs[i + 1])]
+    return [(1 - f) * a + f * b for a, b in zip(vs[i], vs[i + 1], strict=False)]
 
 
 def world_matrix(scene, obj, frame, info=None):

@@ -107,12 +107,13 @@ def jacobi_sqrt(a):
 
 def slerp_plain(p, q, t):
     """The great-circle interpolation without a hemisphere flip (14.2)."""
-    d = min(max(sum(a * b for a, b in zip(p, q)), -1.0), 1.0)
+    d = min(max(sum(a * b for a, b in zip(p, q, strict=False)), -1.0), 1.0)
     w = math.acos(d)
     if math.sin(w) < 1e-9:
-        out = [(1 - t) * a + t * b for a, b in zip(p, q)]
+        out = [(1 - t) * a + t * b for a, b in zip(p, q, strict=False)]
     else:
-        out = [(a * math.sin((1 - t) * w) + b * math.sin(t * w)) / math.sin(w) for a, b in zip(p, q)]
+        out = [(a * math.sin((1 - t) * w) + b * math.sin(t * w)) / math.sin(w)
+               for a, b in zip(p, q, strict=False)]
     n = math.sqrt(sum(c * c for c in out))
     return [c / n for c in out]
 
@@ -131,7 +132,7 @@ def vector_at(scene, v, t):
             return list(v.vectors[0])
         times = [exact_tick(scene, v.start + i * v.step) for i in range(len(v.vectors))]
         i, f = sample_index(times, t)
-        return [(1 - f) * a + f * b for a, b in zip(v.vectors[i], v.vectors[i + 1])]
+        return [(1 - f) * a + f * b for a, b in zip(v.vectors[i], v.vectors[i + 1], strict=False)]
     return list(v)
 
 
@@ -139,10 +140,10 @@ def rotation_value_at(scene, value, t):
     if not isinstance(value, SampledQuaternions):
         return rotation_from_quat(value)
     qs = []
-    for q in value.quaternions:
-        n = math.sqrt(sum(c * c for c in q))
-        q = [c / n for c in q]
-        if qs and sum(a * b for a, b in zip(q, qs[-1])) < 0:
+    for raw in value.quaternions:
+        n = math.sqrt(sum(c * c for c in raw))
+        q = [c / n for c in raw]
+        if qs and sum(a * b for a, b in zip(q, qs[-1], strict=False)) < 0:
             q = [-c for c in q]
         qs.append(q)
     if len(qs) == 1:
@@ -167,7 +168,7 @@ def local_matrix_at(scene, transform, t):
         return [[(1 - f) * a[r][c] + f * b[r][c] for c in range(3)] for r in range(4)]
     q = slerp(quat_of_rows(ra), quat_of_rows(rb), f)
     rot = rotation_from_quat(q)
-    s = [(1 - f) * x + f * y for x, y in zip(sa, sb)]
+    s = [(1 - f) * x + f * y for x, y in zip(sa, sb, strict=False)]
     out = [mul(rot[k], s[k]) for k in range(3)]
     out.append([(1 - f) * a[3][c] + f * b[3][c] for c in range(3)])
     return out
@@ -239,7 +240,7 @@ def look_at_frame(scene, la: LookAt, s, t, world, info):
     if total <= 0:
         return [r[:] for r in IDENT]
     pts = [world(tg.node, t)[3] for tg in la.targets]
-    target = mul([sum(w * p[i] for w, p in zip(weights, pts)) for i in range(3)], 1.0 / total)
+    target = mul([sum(w * p[i] for w, p in zip(weights, pts, strict=False)) for i in range(3)], 1.0 / total)
     d = sub(target, s)
     size = max([abs(x) for x in s] + [abs(x) for p in pts for x in p])
     if length(d) <= 1e-12 * size:
@@ -350,13 +351,13 @@ def rotation_list(scene, rl: RotationList, T, t, world, info):
                 raise Refused("look-at layer on a non-uniform stretch")
             D3 = matmul3(look_at_matrix(scene, ctrl, T, t, world, info), inverse3(T[:3]))
         q = quat_of_rows(D3)
-        if 0 < c < 1 and info is not None and abs(sum(a * b for a, b in zip(q, last))) < 1e-9:
+        if 0 < c < 1 and info is not None and abs(sum(a * b for a, b in zip(q, last, strict=False))) < 1e-9:
             # a half turn from the hemisphere's reference: which way the partial slerp turns
             # depends on the sign Quat(Matrix3) gives w = 0 (its tie-breaking, rounding): the
             # spec (14.2) leaves it to the conversion, and either answer is 3ds Max's
             info["fold_boundary"] = True
         if rl.average:
-            if sum(a * b for a, b in zip(q, last)) < 0:
+            if sum(a * b for a, b in zip(q, last, strict=False)) < 0:
                 q = [-x for x in q]
             last = slerp_plain(last, q, c)
             T[:3] = matmul3(rotation_from_quat(last), entering)
@@ -373,10 +374,7 @@ def rotation_list(scene, rl: RotationList, T, t, world, info):
 def legacy_look_at(scene, node: Node, t, world, info=None):
     ctrl = node.look_at_controller
     p = vector_at(scene, ctrl.position, t)
-    if node.parent is not None:
-        pos = transform_point(p, world(node.parent, t))
-    else:
-        pos = p
+    pos = transform_point(p, world(node.parent, t)) if node.parent is not None else p
     tm = world(ctrl.target, t)
     tgt = tm[3]
     up = unit(tm[2]) if ctrl.use_target_as_up else [0.0, 0.0, 1.0]

@@ -57,7 +57,7 @@ def _circle(name, radius):
     pts = [(radius, 0), (0, radius), (-radius, 0), (0, -radius)]
     tangents = [(0, k), (-k, 0), (0, -k), (k, 0)]
     knots = [{"point": [x, y, 0], "in": [x - tx, y - ty, 0], "out": [x + tx, y + ty, 0],
-              "segment": "curve", "type": "bezier"} for (x, y), (tx, ty) in zip(pts, tangents)]
+              "segment": "curve", "type": "bezier"} for (x, y), (tx, ty) in zip(pts, tangents, strict=False)]
     return {"name": name, "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]],
             "splines": [{"closed": True, "knots": knots}]}
 
@@ -70,17 +70,23 @@ def cases():
                                 (25, 60, 2.4, {"in_tangent_length": 0.45, "out_tangent_length": 0.2}),
                                 (60, 100, 1.1, {"in_tangent_length": 0.45})])
     weight = {"type": "bezier", "keys": [
-        {"time": 0, "value": 50, "in_tangent": 0, "out_tangent": 0, "in_tangent_type": "flat", "out_tangent_type": "flat"},
-        {"time": 20, "value": 0, "in_tangent": 0, "out_tangent": 0, "in_tangent_type": "flat", "out_tangent_type": "flat"},
-        {"time": 40, "value": 0, "in_tangent": 0, "out_tangent": 0, "in_tangent_type": "flat", "out_tangent_type": "flat"},
-        {"time": 60, "value": 50, "in_tangent": 0, "out_tangent": 0, "in_tangent_type": "flat", "out_tangent_type": "flat"}]}
+        {"time": 0, "value": 50, "in_tangent": 0, "out_tangent": 0,
+         "in_tangent_type": "flat", "out_tangent_type": "flat"},
+        {"time": 20, "value": 0, "in_tangent": 0, "out_tangent": 0,
+         "in_tangent_type": "flat", "out_tangent_type": "flat"},
+        {"time": 40, "value": 0, "in_tangent": 0, "out_tangent": 0,
+         "in_tangent_type": "flat", "out_tangent_type": "flat"},
+        {"time": 60, "value": 50, "in_tangent": 0, "out_tangent": 0,
+         "in_tangent_type": "flat", "out_tangent_type": "flat"}]}
     out = [
         ("line_linear", ["shape_copy", "percent_scale"],
          [_line("Line path", WOBBLY)], [_object("Box on a line", "Line path", linear)], []),
         ("bezier_smooth", ["percent_scale", "tangent_factor", "tangent_dimension"],
-         [_line("Bezier path smooth", WOBBLY)], [_object("Box bezier smooth", "Bezier path smooth", smooth)], []),
+         [_line("Bezier path smooth", WOBBLY)],
+         [_object("Box bezier smooth", "Bezier path smooth", smooth)], []),
         ("bezier_custom", ["percent_scale", "tangent_factor", "tangent_dimension", "tangent_length"],
-         [_line("Bezier path custom", WOBBLY)], [_object("Box bezier custom", "Bezier path custom", custom)], []),
+         [_line("Bezier path custom", WOBBLY)],
+         [_object("Box bezier custom", "Bezier path custom", custom)], []),
         ("bank_amount_custom_tangents", ["tangent_factor", "semantics_bank"],
          [_circle("Bank path", 60)],
          [_object("Box bank tangents", "Bank path", linear, bank=True, bank_amount=_bezier("custom", [
@@ -92,7 +98,8 @@ def cases():
          [_object("Box with a pause", "Path with a pause", linear, base_position=[30, -40, 10],
                   paths=[{"shape": "Path with a pause", "weight": weight}])], []),
         ("names_non_ascii_and_duplicates", ["utf8", "unique_names"],
-         [_line("Stra\u00dfe " + NON_ASCII, WOBBLY), _line("Track", WOBBLY), _line("Track (2)", WOBBLY[::-1])],
+         [_line("Stra\u00dfe " + NON_ASCII, WOBBLY), _line("Track", WOBBLY),
+          _line("Track (2)", WOBBLY[::-1])],
          [_object("Wagen " + NON_ASCII + ' "7"', "Stra\u00dfe " + NON_ASCII, linear),
           _object("Dup", "Track", linear), _object("Dup (2)", "Track (2)", linear)],
          ["two or more nodes are called Dup: one of them is written as Dup (2)",

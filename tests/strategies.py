@@ -204,7 +204,7 @@ def node_transform(draw, start, end):
         if kind == 0:  # mirrored: a negative determinant
             m[2] = [-v for v in m[2]]
         elif kind == 1:  # sheared: a row leaning on another
-            m[1] = [a + 0.5 * b for a, b in zip(m[1], m[0])]
+            m[1] = [a + 0.5 * b for a, b in zip(m[1], m[0], strict=False)]
         return m
     if draw(st.booleans()):
         return one()

@@ -6,6 +6,7 @@ import ast
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -39,7 +40,7 @@ def import_edges():
     edges = {m: set() for m in mods}
     for m, path in mods.items():
         pkg = m if path.endswith("__init__.py") else m.rsplit(".", 1)[0]
-        for node in ast.walk(ast.parse(open(path, encoding="utf-8").read())):
+        for node in ast.walk(ast.parse(Path(path).read_text(encoding="utf-8"))):
             targets = []
             if isinstance(node, ast.ImportFrom):
                 if node.level:
@@ -105,7 +106,7 @@ def test_the_evaluator_imports_neither_pxr_nor_click(module):
 def test_the_format_registry_is_the_one_table():
     from maxpath import cli
     from maxpath.formats import FORMATS
-    assert cli.FORMAT_NAMES == list(FORMATS)
+    assert list(FORMATS) == cli.FORMAT_NAMES
     for choice_cmd in ("bake", "batch"):
         param = next(p for p in cli.main.commands[choice_cmd].params if p.name == "fmt")
         assert list(param.type.choices) == list(FORMATS)

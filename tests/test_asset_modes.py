@@ -10,6 +10,7 @@ import json
 import math
 import os
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pygltflib
@@ -81,7 +82,8 @@ def test_override_composes_to_the_evaluation(tmp_path, up, mpu, animated):
     assert list(UsdGeom.Xformable(prim).GetXformOpOrderAttr().Get()) == [
         "xformOp:translate:maxpath", "xformOp:orient:maxpath", "xformOp:scale:maxpath"]
     assert prim.GetChild("Geom").IsA(UsdGeom.Cube)  # the asset's geometry is there
-    new = set(map(str, validation_errors(layer_stage))) - set(map(str, validation_errors(Usd.Stage.Open(asset))))
+    before = set(map(str, validation_errors(Usd.Stage.Open(asset))))
+    new = set(map(str, validation_errors(layer_stage))) - before
     assert new == set()
 
 
@@ -148,7 +150,7 @@ def test_override_camera_keeps_both_fields_of_view_and_takes_the_scenes_clipping
         assert gf.GetFieldOfView(Gf.Camera.FOVVertical) == pytest.approx(v, abs=1e-4)
     near, far = cam.GetClippingRangeAttr().Get()
     assert (near, far) == (pytest.approx(4 * 2.54), pytest.approx(40000 * 2.54))  # inches to cm
-    tree = json.load(open(WALK))
+    tree = json.loads(Path(WALK).read_text())
     del tree["objects"][0]["camera"]["near"], tree["objects"][0]["camera"]["far"]
     plain = tmp_path / "noclip.json"
     plain.write_text(json.dumps(tree))
@@ -161,7 +163,7 @@ def test_override_camera_keeps_both_fields_of_view_and_takes_the_scenes_clipping
 
 def test_prim_path_and_map_choose_the_prim(tmp_path):
     asset = usd_asset(str(tmp_path / "asset.usda"), names=("Box001", "Crate"))
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     mapped = tmp_path / "map.json"
     mapped.write_text(json.dumps({"Box001": "/Root/Rig/Crate"}))
     out = tmp_path / "m.usda"
@@ -194,13 +196,14 @@ def test_override_refuses_what_it_cannot_do(tmp_path):
     stage = Usd.Stage.Open(two)
     UsdGeom.Xform.Define(stage, "/Root/Other/Box001")
     stage.GetRootLayer().Save()
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     tree["maxpath"] = 2
     scene = tmp_path / "s.json"
     cases = [
         ({"prim_path": "/Root/Nope"}, asset, (), ("Box001", "'/Root/Nope' is not in the asset")),
         ({"prim_path": "/Root/CrateInstance"}, asset, (), ("instanceable", "/Prototypes/Crate")),
-        ({"prim_path": "/Root/CrateInstance/Lid"}, asset, (), ("inside the instance /Root/CrateInstance", "from /Prototypes/Crate")),
+        ({"prim_path": "/Root/CrateInstance/Lid"}, asset, (),
+         ("inside the instance /Root/CrateInstance", "from /Prototypes/Crate")),
         ({}, two, (), ("matches several", "/Root/Rig/Box001", "/Root/Other/Box001")),
         ({"name": "Truck"}, asset, (), ("no prim or node matches 'Truck'", "/Root/Rig/Box001")),
         ({}, str(tmp_path / "missing.usda"), (), ("missing.usda", "no such file")),
@@ -304,14 +307,15 @@ def test_onto_camera_node(tmp_path):
     v = 2 * math.degrees(math.atan(math.tan(math.radians(65) / 2) / 1.7777778))
     assert cam["fov"] == pytest.approx(v, abs=1e-4)
     frames, want = expected_world(WALK, "WalkCam", "Y", 0.0254, camera=True, gltf=True)
-    got = np.array(three_sample(out, (frames[::50] - frames[0]) / 30.0)["objects"]["WalkCam"]).reshape(-1, 4, 4)
+    got = three_sample(out, (frames[::50] - frames[0]) / 30.0)["objects"]["WalkCam"]
+    got = np.array(got).reshape(-1, 4, 4)
     np.testing.assert_allclose(got[:, :3, :3], want[::50, :3, :3], atol=2e-6)
 
 
 @pytest.mark.broken_gltf  # a corrupt model and a skin without weights, on purpose
 def test_onto_refuses_what_it_cannot_do(tmp_path):
     out = tmp_path / "o.glb"
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     tree["maxpath"] = 2
     scene = tmp_path / "s.json"
     plain = gltf_model(tmp_path / "plain.glb")
@@ -335,7 +339,8 @@ def test_onto_refuses_what_it_cannot_do(tmp_path):
 
 def test_modes_need_their_kind_of_output(tmp_path):
     asset = usd_asset(str(tmp_path / "asset.usda"))
-    _one_line_error(run("bake", QUICK, "--over", asset, "-o", tmp_path / "x.glb"), "--over writes a USD layer")
+    _one_line_error(run("bake", QUICK, "--over", asset, "-o", tmp_path / "x.glb"),
+                    "--over writes a USD layer")
     model = gltf_model(tmp_path / "m.glb")
     _one_line_error(run("bake", QUICK, "--onto", model, "-o", tmp_path / "x.usda"), "--onto writes a glTF")
     _one_line_error(run("bake", QUICK, "--over", asset, "--onto", model, "-o", tmp_path / "x.usda"),
@@ -407,24 +412,29 @@ def test_batch_maps_a_folder_of_shots_to_a_folder_of_assets(tmp_path):
         shutil.copy(QUICK, shots / f"{stem}.json")
         usd_asset(str(assets / f"{stem}.usda"), up=up)
         gltf_model(assets / f"{stem}.glb")
-    r = run("batch", shots, "-o", tmp_path / "layers", "--format", "usda", "--over", str(assets) + "/{stem}.usda")
+    r = run("batch", shots, "-o", tmp_path / "layers", "--format", "usda",
+            "--over", str(assets) + "/{stem}.usda")
     assert r.exit_code == 0, r.output
     for stem, up in (("shot010", "Z"), ("shot020", "Y")):
         stage = Usd.Stage.Open(str(tmp_path / "layers" / f"{stem}.usda"))
         assert list(stage.GetRootLayer().subLayerPaths) == [f"../assets/{stem}.usda"]
         assert UsdGeom.GetStageUpAxis(stage) == up
-    r = run("batch", shots, "-o", tmp_path / "models", "--format", "glb", "--onto", str(assets) + "/{stem}.glb")
+    r = run("batch", shots, "-o", tmp_path / "models", "--format", "glb",
+            "--onto", str(assets) + "/{stem}.glb")
     assert r.exit_code == 0, r.output
     assert sorted(os.listdir(tmp_path / "models")) == [".maxpath-batch.json", "shot010.glb", "shot020.glb"]
     # a changed asset re-bakes its output; otherwise the output is up to date
-    r = run("batch", shots, "-o", tmp_path / "models", "--format", "glb", "--onto", str(assets) + "/{stem}.glb")
+    r = run("batch", shots, "-o", tmp_path / "models", "--format", "glb",
+            "--onto", str(assets) + "/{stem}.glb")
     assert "0 converted, 2 skipped" in r.stderr
     gltf_model(assets / "shot010.glb", parent_rotation_deg=45.0)
-    r = run("batch", shots, "-o", tmp_path / "models", "--format", "glb", "--onto", str(assets) + "/{stem}.glb")
+    r = run("batch", shots, "-o", tmp_path / "models", "--format", "glb",
+            "--onto", str(assets) + "/{stem}.glb")
     assert "1 converted, 1 skipped" in r.stderr
     # a scene whose asset is missing fails alone, naming it
-    (shots / "shot030.json").write_text(open(QUICK).read())
-    r = run("batch", shots, "-o", tmp_path / "layers", "--format", "usda", "--over", str(assets) + "/{stem}.usda")
+    (shots / "shot030.json").write_text(Path(QUICK).read_text())
+    r = run("batch", shots, "-o", tmp_path / "layers", "--format", "usda",
+            "--over", str(assets) + "/{stem}.usda")
     assert r.exit_code == 1 and "shot030.usda: --over: no such file" in r.stderr
 
 

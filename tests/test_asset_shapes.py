@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -153,7 +154,8 @@ def test_start_at_puts_the_first_sample_on_the_code_asked_for(tmp_path):
         r = run("bake", QUICK, "--over", asset, "-o", out, *extra)
         assert r.exit_code == 0, r.output
         stage = Usd.Stage.Open(str(out))
-        return stage.GetPrimAtPath("/Root/Rig/Box001").GetAttribute("xformOp:translate:maxpath").GetTimeSamples()
+        attr = stage.GetPrimAtPath("/Root/Rig/Box001").GetAttribute("xformOp:translate:maxpath")
+        return attr.GetTimeSamples()
     plain = codes()
     assert plain[0] == 0 and plain[1] == pytest.approx(0.8)
     started = codes("--start-at", "1001")
@@ -225,7 +227,7 @@ def test_batch_converts_again_when_a_layer_the_asset_uses_changes(tmp_path):
     shots, assets = tmp_path / "shots", tmp_path / "assets"
     shots.mkdir()
     assets.mkdir()
-    (shots / "shot010.json").write_text(open(QUICK).read())
+    (shots / "shot010.json").write_text(Path(QUICK).read_text())
     asset = usd_asset(str(assets / "shot010.usda"))
     sub = assets / "lighting.usda"
     light = Usd.Stage.CreateNew(str(sub))
@@ -234,7 +236,8 @@ def test_batch_converts_again_when_a_layer_the_asset_uses_changes(tmp_path):
     stage = Usd.Stage.Open(asset)
     stage.GetRootLayer().subLayerPaths.append("lighting.usda")
     stage.GetRootLayer().Save()
-    args = ("batch", shots, "-o", tmp_path / "layers", "--format", "usda", "--over", str(assets) + "/{stem}.usda")
+    args = ("batch", shots, "-o", tmp_path / "layers", "--format", "usda",
+            "--over", str(assets) + "/{stem}.usda")
     assert run(*args).exit_code == 0
     assert "0 converted, 1 skipped" in run(*args).stderr
     light.DefinePrim("/Lights/Key")
@@ -317,7 +320,8 @@ def test_the_motion_joins_the_first_clip_or_the_one_asked_for(tmp_path):
 
 def _issues(report):
     """A validator report as (errors, warnings, the set of info codes)."""
-    return report["errors"], report["warnings"], {m.split()[1] for m in report["messages"] if m.startswith("2 ")}
+    codes = {m.split()[1] for m in report["messages"] if m.startswith("2 ")}
+    return report["errors"], report["warnings"], codes
 
 
 def _same_validity(model, out):
@@ -350,7 +354,8 @@ def test_a_quantized_model_keeps_its_mesh_size_or_is_refused(tmp_path):
     assert doc_out["nodes"][child] == doc_in["nodes"][child]  # the dequantization, as it was
     _same_validity(model, out)
     _three_world(out)
-    still = gltf_transform(gltf_model(tmp_path / "s.glb", animate_target=False), tmp_path / "sq.glb", "quantize")
+    still = gltf_transform(gltf_model(tmp_path / "s.glb", animate_target=False), tmp_path / "sq.glb",
+                           "quantize")
     one_line_error(run("bake", QUICK, "--onto", still, "-o", tmp_path / "x.glb"),
                    "Box001", "quantized mesh (KHR_mesh_quantization)", "dequantize")
     assert not (tmp_path / "x.glb").exists()
@@ -520,7 +525,7 @@ def test_unnamed_nodes_are_given_by_index(tmp_path):
     assert r.exit_code == 0, r.output
     assert "Box001 -> node 2 (by map)" in run("bake", QUICK, "--onto", model, "-o", out, "--map", mapping,
                                               "--dry-run").stdout
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     tree["maxpath"] = 2
     tree["objects"][0]["gltf_node"] = 2
     scene = tmp_path / "s.json"
@@ -560,7 +565,8 @@ def test_asset_modes_keep_stderr_to_maxpaths_own_lines(tmp_path):
     asset = usd_asset(str(tmp_path / "a.usda"))
     for flag, target, out in (("--onto", model, "o.glb"), ("--over", asset, "o.usda")):
         p = subprocess.run([sys.executable, "-c", "from maxpath.cli import main; main()", "bake", QUICK,
-                            flag, str(target), "-o", str(tmp_path / out)], capture_output=True, text=True)
+                            flag, str(target), "-o", str(tmp_path / out)],
+                           capture_output=True, text=True, check=False)
         assert p.returncode == 0, p.stderr
         for line in p.stderr.strip().splitlines():
             assert line.startswith(("maxpath: ", "wrote ")), line
@@ -577,7 +583,8 @@ def test_usd_warnings_about_the_asset_are_one_line_warnings(tmp_path):
     stage.GetRootLayer().Save()
     del stage
     p = subprocess.run([sys.executable, "-c", "from maxpath.cli import main; main()", "bake", QUICK,
-                        "--over", asset, "-o", str(tmp_path / "o.usda")], capture_output=True, text=True)
+                        "--over", asset, "-o", str(tmp_path / "o.usda")],
+                       capture_output=True, text=True, check=False)
     assert p.returncode == 0, p.stderr
     lines = p.stderr.strip().splitlines()
     assert all(line.startswith(("maxpath: ", "wrote ")) for line in lines), lines
@@ -590,7 +597,8 @@ def test_a_meshopt_fallback_buffer_without_data_is_kept(tmp_path):
     from asset_builders import gltf_model
 
     def fallback(doc, blob, folder):
-        doc["buffers"].append({"byteLength": 64, "extensions": {"EXT_meshopt_compression": {"fallback": True}}})
+        doc["buffers"].append({"byteLength": 64,
+                               "extensions": {"EXT_meshopt_compression": {"fallback": True}}})
         doc.setdefault("extensionsUsed", []).append("EXT_meshopt_compression")
     model = _as_gltf(gltf_model(tmp_path / "m.glb"), tmp_path / "meshopt.gltf", fallback)
     for ext in ("glb", "gltf"):

@@ -7,19 +7,20 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 HERE = os.path.dirname(__file__)
 CORPUS = os.path.join(HERE, "bad_inputs")
-EXPECTED = {k: v for k, v in json.load(open(os.path.join(CORPUS, "expected.json"))).items()
+EXPECTED = {k: v for k, v in json.loads(Path(os.path.join(CORPUS, "expected.json")).read_text()).items()
             if not k.startswith("_")}
 EXE = [sys.executable, "-m", "maxpath.cli"]
 
 
 def bake(scene, out, *extra):
     return subprocess.run(EXE + ["bake", str(scene), "-o", str(out), *extra],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=120, check=False)
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -42,18 +43,19 @@ def test_corpus(name, ext, tmp_path):
     assert lines[0].startswith(f"maxpath: error: {src}: "), lines[0]
     assert expected in lines[0], lines[0]
     assert os.listdir(out.parent) == []  # no output, no temporary
-    assert src.read_bytes() == open(os.path.join(CORPUS, name), "rb").read()
+    assert src.read_bytes() == Path(os.path.join(CORPUS, name)).read_bytes()
 
 
 def test_external_entity_content_never_appears(tmp_path):
     secret = tmp_path / "secret.txt"
     secret.write_text("TOP-SECRET-1234")
-    text = open(os.path.join(CORPUS, "xml_external_entity.xml")).read().replace("SECRET_PATH", str(secret))
+    text = Path(os.path.join(CORPUS, "xml_external_entity.xml")).read_text()
+    text = text.replace("SECRET_PATH", str(secret))
     src = tmp_path / "xxe.xml"
     src.write_text(text)
     for cmd in (["bake", str(src), "-o", str(tmp_path / "x.usda")], ["eval", str(src)],
                 ["validate", str(src)], ["--debug", "eval", str(src)]):
-        p = subprocess.run(EXE + cmd, capture_output=True, text=True)
+        p = subprocess.run(EXE + cmd, capture_output=True, text=True, check=False)
         assert p.returncode != 0
         assert "TOP-SECRET" not in p.stdout + p.stderr
     assert sorted(os.listdir(tmp_path)) == ["secret.txt", "xxe.xml"]

@@ -15,14 +15,15 @@ QUICK = os.path.join(ROOT, "samples", "quickstart.json")
 
 def maxpath(*args, timeout=60):
     return subprocess.run([sys.executable, "-m", "maxpath.cli", *map(str, args)], capture_output=True,
-                          text=True, timeout=timeout, cwd=ROOT)
+                          text=True, timeout=timeout, cwd=ROOT, check=False)
 
 
 def one_line(p, *fragments):
     assert p.returncode == 2, (p.returncode, p.stderr)
     if p.args[3] == "validate":  # its results (the problems) go to stdout, its tally to stderr
         lines = p.stdout.strip().splitlines()
-        assert len(lines) == 1 and p.stderr.strip().endswith(("have problems", "has problems")), p.stdout + p.stderr
+        assert len(lines) == 1 and p.stderr.strip().endswith(("have problems", "has problems")), \
+            p.stdout + p.stderr
         lines = ["maxpath: error: " + lines[0]]
     else:
         lines = p.stderr.strip().splitlines()

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from pathlib import Path
 
 import pytest
 
@@ -58,7 +59,8 @@ def test_up_to_date_follows_the_options_and_the_version(tmp_path):
     assert "0 converted, 1 skipped" in run("batch", src, "-o", out, "--format", "usda").stderr
     assert "1 converted" in run("batch", src, "-o", out, "--format", "usda", "--up-axis", "y").stderr
     assert "1 converted" in run("batch", src, "-o", out, "--format", "usda", "--frames", "0:48").stderr
-    assert "0 converted, 1 skipped" in run("batch", src, "-o", out, "--format", "usda", "--frames", "0:48").stderr
+    r = run("batch", src, "-o", out, "--format", "usda", "--frames", "0:48")
+    assert "0 converted, 1 skipped" in r.stderr
     manifest = out / ".maxpath-batch.json"
     doc = json.loads(manifest.read_text())
     doc["q.usda"]["version"] = "0.0.1"  # written by another maxpath
@@ -67,7 +69,7 @@ def test_up_to_date_follows_the_options_and_the_version(tmp_path):
 
 
 def _warned_scene(folder):
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     tree["objects"][0]["path_constraint"]["paths"][0]["weight"] = 0  # every weight 0: a warning
     (folder / "warned.json").write_text(json.dumps(tree))
 
@@ -137,7 +139,8 @@ def test_shards_split_the_library_once_and_merge_into_one_report(tmp_path):
     assert {j["output"] for j in json.loads((reports / "again.json").read_text())["jobs"]} == shares[1]
     # an unsplit run, or another split, trusts the shards' records
     assert "0 converted, 7 skipped" in run("batch", src, "-o", out, "--format", "usda").stderr
-    assert "0 converted, 4 skipped" in run("batch", src, "-o", out, "--format", "usda", "--shard", "1/2").stderr
+    r = run("batch", src, "-o", out, "--format", "usda", "--shard", "1/2")
+    assert "0 converted, 4 skipped" in r.stderr
     r = run("batch-merge", *(reports / f"shard-{k}.json" for k in (1, 2, 3)), "-o", reports / "all.json")
     assert r.exit_code == 0, r.output
     merged = json.loads((reports / "all.json").read_text())
@@ -149,11 +152,14 @@ def test_batch_merge_refuses_what_is_not_one_batch(tmp_path):
     src, out = tmp_path / "lib", tmp_path / "baked"
     _library(src, 4)
     for k in (1, 2):
-        run("batch", src, "-o", out, "--format", "usda", "--shard", f"{k}/2", "--report", tmp_path / f"{k}.json")
-    run("batch", src, "-o", tmp_path / "b3", "--format", "usda", "--shard", "1/3", "--report", tmp_path / "t.json")
+        run("batch", src, "-o", out, "--format", "usda", "--shard", f"{k}/2",
+            "--report", tmp_path / f"{k}.json")
+    run("batch", src, "-o", tmp_path / "b3", "--format", "usda", "--shard", "1/3",
+        "--report", tmp_path / "t.json")
     for args, expected in [((tmp_path / "1.json",), "shard 2/2 missing"),
                            ((tmp_path / "1.json", tmp_path / "1.json"), "shard 1/2 is also"),
-                           ((tmp_path / "1.json", tmp_path / "2.json", tmp_path / "t.json"), "a different split")]:
+                           ((tmp_path / "1.json", tmp_path / "2.json", tmp_path / "t.json"),
+                            "a different split")]:
         r = run("batch-merge", *args, "-o", tmp_path / "m.json")
         assert r.exit_code == 2 and expected in r.stderr, r.stderr
         assert not (tmp_path / "m.json").exists()
@@ -214,7 +220,8 @@ def test_outputs_whose_source_is_gone_are_reported_and_pruned_on_request(tmp_pat
     r = run("batch", src, "-o", out, "--format", "usda", "--report", tmp_path / "r.json")
     assert r.exit_code == 0
     assert f"orphaned: {out / 'x' / 'shot01.usda'}: its source" in r.stderr and "--prune" in r.stderr
-    assert json.loads((tmp_path / "r.json").read_text())["orphans"][0]["output"] == str(out / "x" / "shot01.usda")
+    orphans = json.loads((tmp_path / "r.json").read_text())["orphans"]
+    assert orphans[0]["output"] == str(out / "x" / "shot01.usda")
     assert (out / "x" / "shot01.usda").exists()
     r = run("batch", src, "-o", out, "--format", "usda", "--prune")
     assert "removed: " in r.stderr and "1 orphaned output removed" in r.stderr

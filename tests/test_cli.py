@@ -73,14 +73,15 @@ def test_bake_through_the_cli(tmp_path):
 
 def test_subprocess_help_is_fast_and_errors_have_no_traceback(tmp_path):
     exe = [sys.executable, "-m", "maxpath.cli"]
-    r = subprocess.run(exe + ["--help"], capture_output=True, text=True)
+    r = subprocess.run(exe + ["--help"], capture_output=True, text=True, check=False)
     assert r.returncode == 0 and "bake" in r.stdout
     bad = tmp_path / "bad.json"
     bad.write_text('{"maxpath": 1, "shapes": [], "objects": []}')
-    r = subprocess.run(exe + ["bake", str(bad), "-o", str(tmp_path / "x.usda")], capture_output=True, text=True)
+    r = subprocess.run(exe + ["bake", str(bad), "-o", str(tmp_path / "x.usda")], capture_output=True,
+                       text=True, check=False)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip() == f"maxpath: error: {bad}: /shapes: expected at least 1 shape, got 0"
     assert not (tmp_path / "x.usda").exists()
     r = subprocess.run(exe + ["--debug", "bake", str(bad), "-o", str(tmp_path / "x.usda")],
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, check=False)
     assert "Traceback" in r.stderr

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -74,7 +75,8 @@ def test_asset_modes_refuse_the_plain_writers_options(tmp_path):
         assert not os.path.exists(tmp_path / out)
     # what does apply: --no-include with --over, --local-axes with --onto
     assert run("bake", QUICK, "--over", asset, "-o", tmp_path / "m.usda", "--no-include").exit_code == 0
-    assert run("bake", QUICK, "--onto", model, "-o", tmp_path / "m.glb", "--local-axes", "keep").exit_code == 0
+    r = run("bake", QUICK, "--onto", model, "-o", tmp_path / "m.glb", "--local-axes", "keep")
+    assert r.exit_code == 0
 
 
 def test_the_library_refuses_options_that_do_not_apply(tmp_path):
@@ -97,7 +99,7 @@ def test_batch_refuses_options_of_another_format(tmp_path):
 # --- diagnostics ---------------------------------------------------------------------------------
 
 def _documented_codes():
-    text = open(os.path.join(ROOT, "docs", "warnings.md"), encoding="utf-8").read()
+    text = Path(os.path.join(ROOT, "docs", "warnings.md")).read_text(encoding="utf-8")
     return set(re.findall(r"^\| `([a-z-]+)` \|", text, re.M))
 
 
@@ -107,7 +109,7 @@ def _codes_in_the_package():
     for folder, _, files in os.walk(os.path.join(ROOT, "maxpath")):
         for f in files:
             if f.endswith(".py"):
-                src = open(os.path.join(folder, f), encoding="utf-8").read()
+                src = Path(os.path.join(folder, f)).read_text(encoding="utf-8")
                 codes |= set(re.findall(r'Diagnostic\(\s*"([a-z-]+)"', src))
                 codes |= set(re.findall(r'\(\s*"(curve-[a-z-]+)",', src))
     return codes
@@ -166,7 +168,9 @@ def test_onto_reduce_keeps_the_keys_of_a_plain_reduce(tmp_path):
     r = run("bake", QUICK, "--onto", model, "-o", onto, "--reduce")
     assert r.exit_code == 0, r.output
     a, b = _keys_per_channel(plain), _keys_per_channel(onto)
-    assert {k: v for k, v in b.items() if k[0] == "Box001"} == {k: v for k, v in a.items() if k[0] == "Box001"}
+    def box(d):
+        return {k: v for k, v in d.items() if k[0] == "Box001"}
+    assert box(b) == box(a)
     assert b[("Box001", "rotation")] < 101  # reduced indeed
     # and both play the same motion
     ta = maxpath.load_tracks(str(plain)).tracks["Box001"]

@@ -7,11 +7,11 @@ import json
 import os
 import struct
 import time
+from pathlib import Path
 
 import numpy as np
 from click.testing import CliRunner
 
-import maxpath
 from maxpath import cli
 from maxpath.cli import main
 from maxpath.comparison import DEFAULT_POS_TOL, DEFAULT_ROT_TOL_DEG, compare, load_tracks
@@ -26,15 +26,16 @@ def run(*args):
 
 
 def _move_root(glb, dx):
-    data = bytearray(open(glb, "rb").read())
+    data = bytearray(Path(glb).read_bytes())
     (jlen,) = struct.unpack("<I", data[12:16])
     doc = json.loads(data[20:20 + jlen])
     doc["nodes"][0]["translation"] = [dx, 0, 0]
     js = json.dumps(doc, separators=(",", ":")).encode()
     js += b" " * ((-len(js)) % 4)
     rest = data[20 + jlen:]
-    out = struct.pack("<III", 0x46546C67, 2, 12 + 8 + len(js) + len(rest)) + struct.pack("<II", len(js), 0x4E4F534A) + js + rest
-    open(glb, "wb").write(out)
+    out = (struct.pack("<III", 0x46546C67, 2, 12 + 8 + len(js) + len(rest))
+           + struct.pack("<II", len(js), 0x4E4F534A) + js + rest)
+    Path(glb).write_bytes(out)
 
 
 def test_a_moved_gltf_root_is_a_difference(tmp_path):
@@ -51,7 +52,7 @@ def test_quiet_prints_nothing_and_the_table_says_where(tmp_path):
     run("bake", QUICK, "-o", usda)
     r = run("diff", "-q", QUICK, usda)
     assert r.exit_code == 0 and r.stdout == ""
-    moved = json.load(open(QUICK))
+    moved = json.loads(Path(QUICK).read_text())
     moved["shapes"][0]["transform"][3] = [0, 0, 25]
     other = tmp_path / "moved.json"
     other.write_text(json.dumps(moved))
@@ -102,7 +103,7 @@ def test_one_default_tolerance():
 def _rewrite_rotation_layout(glb, out, component):
     """Rewrite the first rotation output accessor as normalized integers (KHR glTF 2.0 allows
     normalized byte and short rotations for animation samplers)."""
-    data = open(glb, "rb").read()
+    data = Path(glb).read_bytes()
     (jlen,) = struct.unpack("<I", data[12:16])
     doc = json.loads(data[20:20 + jlen])
     blob = bytearray(data[20 + jlen + 8:])
@@ -110,7 +111,8 @@ def _rewrite_rotation_layout(glb, out, component):
     ch = next(c for c in anim["channels"] if c["target"]["path"] == "rotation")
     acc = doc["accessors"][anim["samplers"][ch["sampler"]]["output"]]
     view = doc["bufferViews"][acc["bufferView"]]
-    q = np.frombuffer(bytes(blob[view["byteOffset"]:view["byteOffset"] + view["byteLength"]]), np.float32).reshape(-1, 4)
+    start = view["byteOffset"]
+    q = np.frombuffer(bytes(blob[start:start + view["byteLength"]]), np.float32).reshape(-1, 4)
     dtype, scale = {5122: (np.int16, 32767), 5120: (np.int8, 127)}[component]
     ints = np.round(q * scale).astype(dtype)
     packed = ints.tobytes()
@@ -124,8 +126,8 @@ def _rewrite_rotation_layout(glb, out, component):
     js = json.dumps(doc, separators=(",", ":")).encode()
     js += b" " * ((-len(js)) % 4)
     total = 12 + 8 + len(js) + 8 + len(blob)
-    open(out, "wb").write(struct.pack("<III", 0x46546C67, 2, total) + struct.pack("<II", len(js), 0x4E4F534A) + js
-                          + struct.pack("<II", len(blob), 0x004E4942) + bytes(blob))
+    Path(out).write_bytes(struct.pack("<III", 0x46546C67, 2, total) + struct.pack("<II", len(js), 0x4E4F534A)
+                          + js + struct.pack("<II", len(blob), 0x004E4942) + bytes(blob))
 
 
 def test_gltf_reader_takes_normalized_integer_rotations(tmp_path):

@@ -4,6 +4,7 @@ from __future__ import annotations
 import glob
 import os
 import re
+from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CITE = re.compile(r"\bsections? (\d+(?:\.\d+)?(?:(?:,| and| to| or|-) ?\d+(?:\.\d+)?)*)")
@@ -11,7 +12,7 @@ NUMBER = re.compile(r"\d+(?:\.\d+)?")
 
 
 def law_sections():
-    text = open(os.path.join(ROOT, "docs", "semantics.md"), encoding="utf-8").read()
+    text = Path(os.path.join(ROOT, "docs", "semantics.md")).read_text(encoding="utf-8")
     return set(re.findall(r"^## (\d+)\. ", text, re.M)) | set(re.findall(r"^### (\d+\.\d+) ", text, re.M))
 
 
@@ -19,7 +20,7 @@ def citations():
     files = glob.glob(os.path.join(ROOT, "maxpath", "**", "*.py"), recursive=True)
     files += [os.path.join(ROOT, "tests", "scalar_reference.py")]
     for path in files:
-        for lineno, line in enumerate(open(path, encoding="utf-8"), 1):
+        for lineno, line in enumerate(Path(path).read_text(encoding="utf-8").splitlines(), 1):
             for m in CITE.finditer(line):
                 for n in NUMBER.findall(m.group(1)):
                     yield os.path.relpath(path, ROOT), lineno, n
@@ -45,7 +46,7 @@ def test_the_complete_example_in_scene_format_md_bakes():
 
     import maxpath
     from maxpath.readers import loads_scene
-    text = open(os.path.join(ROOT, "docs", "scene-format.md"), encoding="utf-8").read()
+    text = Path(os.path.join(ROOT, "docs", "scene-format.md")).read_text(encoding="utf-8")
     block = re.search(r"## A complete example.*?```json\n(.*?)```", text, re.S).group(1)
     ev = maxpath.evaluate(loads_scene(block.encode()))
     p = ev.objects["Box001"].positions

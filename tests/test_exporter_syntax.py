@@ -45,7 +45,8 @@ SCRIPTS = sorted(glob.glob(os.path.join(ROOT, "exporters", "**", "*.ms"), recurs
                     reason="the MAXScript checker (shared/tools/mxscheck beside the clone) is not there")
 def test_every_maxscript_file_parses():
     assert SCRIPTS
-    out = subprocess.run(["bash", CHECKER, *SCRIPTS], capture_output=True, text=True, timeout=600)
+    out = subprocess.run(["bash", CHECKER, *SCRIPTS], capture_output=True, text=True, timeout=600,
+                         check=False)
     assert out.returncode == 0, out.stdout + out.stderr
     for script in SCRIPTS:
         assert f"{script}: OK" in out.stdout

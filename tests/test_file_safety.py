@@ -2,12 +2,14 @@
 unwritable folders (output.md "Both")."""
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -85,20 +87,22 @@ def test_unwritable_output_gives_one_line_and_exit_2(target, tmp_path):
     f = tmp_path / "a_file"
     f.write_text("x")
     target = target.format(file=f, missing=tmp_path / "no" / "such")
-    p = subprocess.run(EXE + ["bake", QUICK, "-o", target], capture_output=True, text=True)
+    p = subprocess.run(EXE + ["bake", QUICK, "-o", target], capture_output=True, text=True, check=False)
     assert p.returncode == 2, p.stderr
     lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"maxpath: error: {target}: ") and "Traceback" not in p.stderr
+    assert len(lines) == 1 and lines[0].startswith(f"maxpath: error: {target}: ")
+    assert "Traceback" not in p.stderr
 
 
 def test_the_input_is_never_overwritten(tmp_path):
     src = tmp_path / "scene.usda"  # a scene file named like an output
     shutil.copy(QUICK, src)
     before = src.read_bytes()
-    p = subprocess.run(EXE + ["bake", str(src), "-o", str(src)], capture_output=True, text=True)
+    p = subprocess.run(EXE + ["bake", str(src), "-o", str(src)], capture_output=True, text=True, check=False)
     assert p.returncode == 2 and "refusing to overwrite the input scene" in p.stderr
     os.symlink(src, tmp_path / "link.usda")
-    p = subprocess.run(EXE + ["bake", str(src), "-o", str(tmp_path / "link.usda")], capture_output=True, text=True)
+    p = subprocess.run(EXE + ["bake", str(src), "-o", str(tmp_path / "link.usda")], capture_output=True,
+                       text=True, check=False)
     assert p.returncode == 2 and "refusing to overwrite the input scene" in p.stderr
     assert src.read_bytes() == before
 
@@ -109,22 +113,24 @@ def _long_batch_over_old_outputs(tmp_path, end_frame):
     src, out = tmp_path / "src", tmp_path / "out"
     src.mkdir()
     out.mkdir()
-    big = open(os.path.join(ROOT, "samples", "aircraft_circuit.json")).read().replace(
+    big = Path(os.path.join(ROOT, "samples", "aircraft_circuit.json")).read_text().replace(
         '"end": 480', f'"end": {end_frame}').replace('"time": 480', f'"time": {end_frame}')
     for i in range(8):
         (src / f"s{i:02d}.json").write_text(big)
         (out / f"s{i:02d}.usdc").write_bytes(b"an older bake")
-    p = subprocess.Popen(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-                         preexec_fn=_interruptible)
+    p = subprocess.Popen(INTERRUPTIBLE + ["batch", str(src), "-o", str(out), "--format", "usdc",
+                                          "--jobs", "2"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     return src, out, p
 
 
-def _interruptible():
-    """In the child: Ctrl-C as a terminal gives it. A suite run in the background (a CI job,
-    ``cmd &``) inherits SIGINT ignored, and a process that starts with SIGINT ignored keeps it
-    so (POSIX; Python too): the test would then be asking an ignored signal to stop a batch."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+# The child takes Ctrl-C as a terminal gives it. A suite run in the background (a CI job,
+# ``cmd &``) inherits SIGINT ignored, and a process that starts with SIGINT ignored keeps it so
+# (POSIX; Python too): the test would then be asking an ignored signal to stop a batch. The child
+# restores Python's own handler first thing (no preexec_fn: the test process has threads).
+INTERRUPTIBLE = [sys.executable, "-c",
+                 "import signal; signal.signal(signal.SIGINT, signal.default_int_handler);"
+                 " from maxpath.cli import main; main()"]
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
@@ -164,7 +170,7 @@ def test_batch_interrupted_leaves_every_output_untouched_or_complete_and_recorde
         assert stage.GetPrimAtPath("/World/Cessna_172"), n
     assert recorded >= 1
     r = subprocess.run(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
-                       capture_output=True, text=True, timeout=300)
+                       capture_output=True, text=True, timeout=300, check=False)
     assert r.returncode == 0, r.stderr
     assert f"{8 - recorded} converted, {recorded} skipped" in r.stderr, r.stderr
 
@@ -186,21 +192,17 @@ def test_batch_killed_outright_leaves_no_partial_file_and_the_next_run_converts_
     assert not (out / ".maxpath-batch.json").exists()  # no handler ran
     journaled = set()
     for line in journal.read_text().splitlines():
-        try:
+        with contextlib.suppress(ValueError):  # the line the kill cut short: converted again
             journaled |= set(json.loads(line))
-        except ValueError:  # the line the kill cut short: that output is converted again
-            pass
     assert len(journaled) >= 2
     from pxr import Usd
     for i in range(8):
         n = f"s{i:02d}.usdc"
         data = (out / n).read_bytes()
-        if n in journaled:
-            assert Usd.Stage.Open(str(out / n)).GetPrimAtPath("/World/Cessna_172"), n
-        elif data != b"an older bake":  # renamed into place just before the kill: complete
+        if n in journaled or data != b"an older bake":
             assert Usd.Stage.Open(str(out / n)).GetPrimAtPath("/World/Cessna_172"), n
     r = subprocess.run(EXE + ["batch", str(src), "-o", str(out), "--format", "usdc", "--jobs", "2"],
-                       capture_output=True, text=True, timeout=300)
+                       capture_output=True, text=True, timeout=300, check=False)
     assert r.returncode == 0, r.stderr
     assert f"{8 - len(journaled)} converted, {len(journaled)} skipped" in r.stderr, r.stderr
     names = sorted(os.listdir(out))

@@ -9,6 +9,7 @@ import shlex
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -19,7 +20,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def tour_commands():
-    text = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
+    text = Path(os.path.join(ROOT, "README.md")).read_text(encoding="utf-8")
     block = re.search(r"## A five-minute tour\n\n```sh\n(.*?)```", text, re.S).group(1)
     return [ln for ln in block.splitlines() if ln.strip() and not ln.startswith("#")]
 
@@ -34,14 +35,14 @@ def test_the_readme_tour_runs_as_written(tmp_path):
             at = args.index(">")
             args, out = args[:at], args[at + 1]
         p = subprocess.run([sys.executable, "-m", "maxpath.cli", *args[1:]], cwd=tmp_path,
-                           capture_output=True, text=True, timeout=300)
+                           capture_output=True, text=True, timeout=300, check=False)
         assert p.returncode == 0, f"{command}: {p.stderr}"
         if out:
             (tmp_path / out).write_text(p.stdout)
 
 
 def test_the_readme_says_where_the_tests_install():
-    text = open(os.path.join(ROOT, "README.md"), encoding="utf-8").read()
+    text = Path(os.path.join(ROOT, "README.md")).read_text(encoding="utf-8")
     assert "python3 -m venv" in text and "installs into the active" in text
 
 
@@ -56,7 +57,7 @@ def test_info_tells_what_a_scene_holds(tmp_path):
                  "Road: 1 spline", "Rig: animated (121 samples) transform, under SetOffset",
                  "Truck, under Rig", "follow, bank, constant_velocity", "warnings: none"):
         assert text in r.stdout, text
-    tree = json.load(open(os.path.join(ROOT, "samples", "quickstart.json")))
+    tree = json.loads(Path(os.path.join(ROOT, "samples", "quickstart.json")).read_text())
     tree["objects"][0]["path_constraint"]["paths"][0]["weight"] = 0
     p = tmp_path / "w.json"
     p.write_text(json.dumps(tree))
@@ -72,5 +73,6 @@ def test_preview_shows_direction_start_end_ticks_and_keys(tmp_path):
     r = run("preview", os.path.join(ROOT, "samples", "aircraft_circuit.json"), "-o", out)
     assert r.exit_code == 0, r.output
     svg = out.read_text()
-    for text in ("start (0)", "end (480)", "percent keys", "axes every 30 frames", "Cessna_172: every 30 frames"):
+    for text in ("start (0)", "end (480)", "percent keys", "axes every 30 frames",
+                 "Cessna_172: every 30 frames"):
         assert text in svg, text

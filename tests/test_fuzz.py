@@ -15,7 +15,7 @@ from maxpath.errors import MaxpathError, SceneError
 from maxpath.readers import loads_scene
 
 # 2 x 5000 cases in the suite (about 20 s); tools/fuzz.py runs many more
-FAST = settings(max_examples=int(os.environ.get("MAXPATH_FUZZ_EXAMPLES", 5000)), deadline=None,
+FAST = settings(max_examples=int(os.environ.get("MAXPATH_FUZZ_EXAMPLES", "5000")), deadline=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 

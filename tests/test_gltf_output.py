@@ -5,6 +5,7 @@ import glob
 import json
 import os
 import struct
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,8 +15,7 @@ from clients import assert_gltf_valid, three_sample, validate_gltf
 from helpers import circle_tree, scene_from_tree
 from maxpath.convert import Z_TO_Y_UP
 from maxpath.formats.gltf import GltfOptions
-from maxpath.formats.usd import UsdOptions
-from maxpath.options import BakeOptions, FrameOptions
+from maxpath.options import BakeOptions
 from maxpath.pipeline import bake
 
 ROOT = os.path.dirname(os.path.dirname(__file__))
@@ -24,7 +24,7 @@ SAMPLES = sorted(glob.glob(os.path.join(ROOT, "samples", "*.json")) +
 
 
 def read_glb_json(path):
-    data = open(path, "rb").read()
+    data = Path(path).read_bytes()
     magic, version, length = struct.unpack("<III", data[:12])
     assert (magic, version, length) == (0x46546C67, 2, len(data))
     n, kind = struct.unpack("<II", data[12:20])
@@ -103,7 +103,8 @@ def test_document_structure(tmp_path):
     assert world["name"] == "World" and not ({"matrix", "translation", "rotation", "scale"} & set(world))
     anim = doc["animations"][0]
     meta = anim["extras"]["maxpath"]
-    assert anim["name"] == "maxpath" and {k: meta[k] for k in ("fps", "first_frame")} == {"fps": 25, "first_frame": 20.0}
+    assert anim["name"] == "maxpath"
+    assert {k: meta[k] for k in ("fps", "first_frame")} == {"fps": 25, "first_frame": 20.0}
     assert meta["frame_count"] == 51 and meta["frame_step"] == 1.0
     paths = {c["target"]["path"] for c in anim["channels"]}
     assert paths == {"translation", "rotation"}  # a constant scale is in the rest pose, not a channel
@@ -122,8 +123,8 @@ def test_quaternions_are_unit_and_in_one_hemisphere(tmp_path):
         "type": "linear", "keys": [{"time": 0, "value": 0}, {"time": 100, "value": 400}]}))
     out = str(tmp_path / "q.gltf")
     bake(scene, out, BakeOptions(outputs=(GltfOptions(embed=False),), paths=False))
-    doc = json.load(open(out))
-    blob = open(tmp_path / "q.bin", "rb").read()
+    doc = json.loads(Path(out).read_text())
+    blob = Path(tmp_path / "q.bin").read_bytes()
     acc = doc["accessors"][doc["animations"][0]["samplers"][1]["output"]]
     view = doc["bufferViews"][acc["bufferView"]]
     q = np.frombuffer(blob, np.float32, acc["count"] * 4, view["byteOffset"]).reshape(-1, 4)
@@ -136,8 +137,8 @@ def test_validator_catches_a_broken_file(tmp_path):
     """The client checks can fail: a corrupted accessor is reported."""
     out = str(tmp_path / "b.gltf")
     bake(scene_from_tree(circle_tree()), out)
-    doc = json.load(open(out))
+    doc = json.loads(Path(out).read_text())
     doc["accessors"][0]["count"] += 1000
-    json.dump(doc, open(out, "w"))
+    Path(out).write_text(json.dumps(doc))
     (report,) = validate_gltf(out)
     assert report["errors"] > 0

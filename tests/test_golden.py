@@ -8,6 +8,7 @@ from __future__ import annotations
 import glob
 import json
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ CASES = sorted(glob.glob(os.path.join(ROOT, "tests", "golden", "*")))
 
 @pytest.mark.parametrize("case", CASES, ids=os.path.basename)
 def test_eval_json_matches_the_baseline(case):
-    expected = json.load(open(os.path.join(case, "expected.eval.json")))
+    expected = json.loads(Path(os.path.join(case, "expected.eval.json")).read_text())
     r = CliRunner().invoke(main, ["eval", os.path.join(case, "scene.json"), "--format", "json"])
     assert r.exit_code == 0, r.output
     got = json.loads(r.stdout)

@@ -3,10 +3,10 @@ local transforms that compose back to the evaluation, cameras as their clients s
 the up-axis rules, checked through pxr and three.js rather than through maxpath's numbers."""
 from __future__ import annotations
 
-import copy
 import json
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -77,10 +77,10 @@ def test_usd_hierarchy_composes_to_the_evaluation(tmp_path, sample, up):
     stage = Usd.Stage.Open(out)
     frames = np.arange(scene.time.start, scene.time.end + 1)
     want, _ = expected_worlds(scene, frames)
-    for name, w in want.items():
+    for name, world in want.items():
         got, prim = usd_world(stage, name, frames)
-        if up == "y":  # output.md: a world-only change, W C (cameras and all)
-            w = w @ C4
+        # output.md: a world-only change, W C (cameras and all)
+        w = world @ C4 if up == "y" else world
         assert_close(got, w, f"{name} ({up} up)")
     assert validation_errors(stage) == []
     for obj in scene.objects:  # nested as the parent links say
@@ -99,8 +99,8 @@ def test_three_js_plays_the_hierarchy_as_evaluated(tmp_path, sample, local_axes)
     want, cams = expected_worlds(scene, frames)
     got = three_sample(out, (frames - frames[0]) / scene.time.fps)["objects"]
     mpu = scene.units.meters_per_unit
-    for name, w in want.items():
-        w = w.copy()
+    for name, world in want.items():
+        w = world.copy()
         w[:, 3, :3] *= mpu
         w = w @ C4 if (name in cams or local_axes == "keep") else np.swapaxes(C4, 0, 1) @ w @ C4
         g = np.array(got[name]).reshape(-1, 4, 4)  # three's column-major elements = row-vector rows
@@ -160,19 +160,20 @@ def test_usd_cameras_through_gf_camera(tmp_path):
     focal_mm = cam.GetFocalLengthAttr().Get(Usd.TimeCode(150)) * 100 * mpu
     assert focal_mm == pytest.approx(36 / 2 / math.tan(math.radians(45) / 2), rel=1e-6)
     # a metre stage divides millimetres by 100
-    tree = json.load(open(os.path.join(ROOT, "samples", "walkthrough_camera.json")))
+    tree = json.loads(Path(os.path.join(ROOT, "samples", "walkthrough_camera.json")).read_text())
     tree["units"] = {"meters_per_unit": 1.0}
     out_m = str(tmp_path / "w_m.usda")
     bake(scene_from_tree(tree), out_m)
     stage_m = Usd.Stage.Open(out_m)
     cam_m = UsdGeom.Camera(usd_world(stage_m, "WalkCam", [0])[1])
     assert cam_m.GetHorizontalApertureAttr().Get() == pytest.approx(0.36)
-    assert cam_m.GetCamera(Usd.TimeCode(150)).GetFieldOfView(Gf.Camera.FOVHorizontal) == pytest.approx(45, abs=1e-4)
+    fov = cam_m.GetCamera(Usd.TimeCode(150)).GetFieldOfView(Gf.Camera.FOVHorizontal)
+    assert fov == pytest.approx(45, abs=1e-4)
 
 
 @pytest.mark.parametrize("fov_type,aspect", [("horizontal", 1.5), ("vertical", 1.5), ("diagonal", 2.0)])
 def test_fov_types_as_pxr_and_three_see_them(tmp_path, fov_type, aspect):
-    tree = json.load(open(os.path.join(ROOT, "samples", "walkthrough_camera.json")))
+    tree = json.loads(Path(os.path.join(ROOT, "samples", "walkthrough_camera.json")).read_text())
     tree["objects"][0]["camera"] = {"fov": 40, "fov_type": fov_type, "aspect": aspect, "film_width_mm": 24}
     scene = scene_from_tree(tree)
     f = math.radians(40)
@@ -224,7 +225,7 @@ def test_gltf_animated_fov_plays_through_the_animation_pointer(tmp_path):
 
 
 def _rig_tree(parent_matrix):
-    tree = json.load(open(os.path.join(ROOT, "samples", "vehicle_on_rig.json")))
+    tree = json.loads(Path(os.path.join(ROOT, "samples", "vehicle_on_rig.json")).read_text())
     tree["nodes"] = [{"name": "Base", "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [10, 20, 30]]},
                      {"name": "Arm", "parent": "Base", "transform": parent_matrix}]
     for o in tree["objects"]:
@@ -321,7 +322,7 @@ def test_eval_json_prints_world_matrices_of_objects_under_parents():
     crate = as4(np.array(doc["objects"]["Crate"]["matrices"]))
     assert_close(crate, want["Crate"], "Crate")
     # Follow off keeps the rig's rotation, scaled by the crate's own scale
-    rig = np.array(json.load(open(path))["nodes"][1]["transform"]["matrices"][60])
+    rig = np.array(json.loads(Path(path).read_text())["nodes"][1]["transform"]["matrices"][60])
     np.testing.assert_allclose(crate[2, :3, :3], 1.5 * rig[:3], atol=1e-12)
 
 

@@ -11,6 +11,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -100,17 +101,22 @@ GLTF_CASES = {
     "a channel past the nodes": (_set(["animations", 0, "channels", 0, "target", "node"], 99),
                                  "expected an index into nodes"),
     "a camera index without cameras": (_set(["nodes", 1, "camera"], 5), "the file has none"),
-    "a record of 10^12 frames": (_set(["animations", 0, "extras"], {"maxpath": {"fps": 30, "frame_count": 10 ** 12}}),
+    "a record of 10^12 frames": (_set(["animations", 0, "extras"],
+                                      {"maxpath": {"fps": 30, "frame_count": 10 ** 12}}),
                                  "frame_count: expected an integer from 0 to 10,000,000"),
-    "a record of the wrong type": (_set(["animations", 0, "extras"], {"maxpath": [1, 2]}), "expected an object"),
+    "a record of the wrong type": (_set(["animations", 0, "extras"], {"maxpath": [1, 2]}),
+                                   "expected an object"),
     "an array where objects belong": (_set(["nodes"], 5), "nodes: expected an array of objects"),
     "a string for a node": (_set(["nodes", 1], "Box001"), "nodes: expected an array of objects"),
     "a number for a name": (_set(["nodes", 1, "name"], 7), "nodes[1].name: expected a string"),
-    "invalid base64": (_set(["buffers", 0, "uri"], "data:application/octet-stream;base64,@@@"), "invalid base64"),
+    "invalid base64": (_set(["buffers", 0, "uri"], "data:application/octet-stream;base64,@@@"),
+                       "invalid base64"),
     "a missing buffer file": (_set(["buffers", 0, "uri"], "missing.bin"), "no such file"),
     "an absolute buffer URI": (_set(["buffers", 0, "uri"], "/etc/passwd"), "maxpath reads no other files"),
-    "a buffer URI climbing out": (_set(["buffers", 0, "uri"], "../../etc/passwd"), "climbs out of the model's folder"),
-    "an accessor past its view": (_set(["accessors", 1, "count"], 10 ** 9), "reach past the end of buffer view 1"),
+    "a buffer URI climbing out": (_set(["buffers", 0, "uri"], "../../etc/passwd"),
+                                  "climbs out of the model's folder"),
+    "an accessor past its view": (_set(["accessors", 1, "count"], 10 ** 9),
+                                  "reach past the end of buffer view 1"),
     "a root listed twice": (_set(["scenes", 0, "nodes"], [0, 0]), "a root is listed twice"),
     "a child of two parents": (_set(["nodes", 0, "children"], [1, 1]), "already has the parent 0"),
 }
@@ -252,7 +258,8 @@ def test_dir_in_a_pattern_is_not_joined_twice(tmp_path):
     (tmp_path / "shots").mkdir()
     shutil.copy(QUICK, tmp_path / "shots" / "q.json")
     assert maxpath("bake", QUICK, "-o", tmp_path / "shots" / "q.usda").returncode == 0
-    p = maxpath("batch", "shots", "-o", "out", "--format", "usda", "--over", "{dir}/{stem}.usda", cwd=tmp_path)
+    p = maxpath("batch", "shots", "-o", "out", "--format", "usda", "--over", "{dir}/{stem}.usda",
+                cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "out" / "q.usda").exists()
 
@@ -261,7 +268,8 @@ def test_no_output_and_no_side_bin_lands_on_a_scene(tmp_path):
     scene = tmp_path / "shot.bin"  # a scene with an unusual name: the .gltf's side buffer would be it
     shutil.copy(QUICK, scene)
     before = scene.read_bytes()
-    one_line(maxpath("bake", scene, "-o", tmp_path / "shot.gltf", "--no-embed"), "refusing to overwrite the input")
+    one_line(maxpath("bake", scene, "-o", tmp_path / "shot.gltf", "--no-embed"),
+             "refusing to overwrite the input")
     assert scene.read_bytes() == before and not (tmp_path / "shot.gltf").exists()
     src = tmp_path / "src"
     src.mkdir()
@@ -272,7 +280,7 @@ def test_no_output_and_no_side_bin_lands_on_a_scene(tmp_path):
 
 
 def test_camera_fov_out_of_range_at_baked_frames_is_clamped_with_a_warning(tmp_path):
-    tree = json.load(open(WALK))
+    tree = json.loads(Path(WALK).read_text())
     tree["objects"][0]["camera"]["fov"] = {"type": "linear", "keys": [{"time": 0, "value": 50},
                                                                       {"time": 10, "value": 100}],
                                            "ort_after": "linear"}
@@ -294,10 +302,10 @@ def test_camera_fov_out_of_range_at_baked_frames_is_clamped_with_a_warning(tmp_p
 @pytest.mark.parametrize("ext, extra", [("usda", []), ("glb", []), ("glb", ["--local-axes", "keep"]),
                                         ("gltf", ["--local-axes", "keep"])])
 def test_diff_of_its_own_output_with_mirrors_and_kept_axes(tmp_path, ext, extra):
-    rig = json.load(open(os.path.join(ROOT, "samples", "vehicle_on_rig.json")))
+    rig = json.loads(Path(os.path.join(ROOT, "samples", "vehicle_on_rig.json")).read_text())
     for o in rig["objects"]:
         o["local_scale"] = [-1, 1, 1]
-    quick = copy.deepcopy(json.load(open(QUICK)))
+    quick = copy.deepcopy(json.loads(Path(QUICK).read_text()))
     quick["maxpath"] = 2
     quick["objects"][0]["local_scale"] = [1, -2, 1]
     for name, tree in (("rig", rig), ("quick", quick)):

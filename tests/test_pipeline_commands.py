@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -76,11 +77,11 @@ def test_batch_mirrors_folders_reports_and_skips(library, tmp_path):
 def test_batch_as_a_subprocess(library, tmp_path):
     out = tmp_path / "o"
     p = subprocess.run(EXE + ["batch", str(library), "-o", str(out), "--format", "usda", "--jobs", "2"],
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, check=False)
     assert p.returncode == 1 and "Traceback" not in p.stderr
     assert "3 converted, 0 skipped, 1 failed" in p.stderr
     p = subprocess.run(EXE + ["batch", str(tmp_path / "nothing"), "-o", str(out), "--format", "usda"],
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, check=False)
     assert p.returncode == 2 and "no such file or folder" in p.stderr
 
 
@@ -98,7 +99,7 @@ def test_diff_scene_usd_and_gltf_agree(tmp_path):
 
 
 def test_diff_finds_a_moved_path_and_missing_objects(tmp_path):
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     moved = copy.deepcopy(tree)
     moved["shapes"][0]["transform"][3][0] += 0.5
     p = tmp_path / "moved.json"
@@ -131,7 +132,7 @@ def test_verify_against_correct_and_perturbed_references(tmp_path):
     sample = os.path.join(SAMPLES, "exporter_output.json")
     r = run("verify", sample)
     assert r.exit_code == 0, r.output
-    tree = json.load(open(sample))
+    tree = json.loads(Path(sample).read_text())
     ref = tree["objects"][0]["reference"]["transforms"]
     ref[30][3][1] += 0.05  # 0.05 units off at frame 30
     p = tmp_path / "perturbed.json"
@@ -145,7 +146,7 @@ def test_verify_against_correct_and_perturbed_references(tmp_path):
 
 
 def test_validate_reports_every_problem(tmp_path):
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     tree["objects"].append({"name": "A", "path_constraint": {"paths": [{"shape": "Nope"}]}})
     tree["objects"].append({"name": "B", "path_constraint": {"paths": [{"shape": "Circle001"}],
                                                               "axis": "w"}})

@@ -43,9 +43,11 @@ PATH = {"paths": [{"shape": "Road"}], "follow": True}
 
 def test_a_wheel_under_a_car_on_a_straight_path():
     """12.2: W = L * W_car; the car at 50 % of a 100-unit road along X, follow on."""
-    wheel = {"name": "Wheel", "parent": "Car", "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [30, 15, -5]]}
+    wheel = {"name": "Wheel", "parent": "Car",
+             "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [30, 15, -5]]}
     t = tree([{"name": "Car", "path_constraint": PATH}], [wheel])
-    np.testing.assert_allclose(world(t, "Wheel", 5), [[1, 0, 0], [0, 1, 0], [0, 0, 1], [80, 15, -5]], atol=1e-9)
+    np.testing.assert_allclose(world(t, "Wheel", 5), [[1, 0, 0], [0, 1, 0], [0, 0, 1], [80, 15, -5]],
+                               atol=1e-9)
     # the road along +Y: the car's X axis turns to +Y, the wheel's offset turns with it
     t["shapes"] = [line("Road", (0, 0, 0), (0, 100, 0))]
     m = world(t, "Wheel", 5)
@@ -57,7 +59,8 @@ def test_a_child_inherits_its_parents_node_tm_with_its_own_scale_and_rotation():
     """12.1: the parent's node TM S_local R_local M', not [R | pos]."""
     car = {"name": "Car", "path_constraint": PATH, "local_scale": [2, 2, 2],
            "local_rotation": [0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4)]}  # 90 deg about Z
-    wheel = {"name": "Wheel", "parent": "Car", "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 0]]}
+    wheel = {"name": "Wheel", "parent": "Car",
+             "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 0]]}
     m = world(tree([car], [wheel]), "Wheel", 5)
     np.testing.assert_allclose(m[3], [50, 2, 0], atol=1e-9)  # local X of the car is world +Y, scaled 2
     np.testing.assert_allclose(np.linalg.norm(m[:3], axis=1), [2, 2, 2], atol=1e-9)
@@ -67,7 +70,8 @@ def test_inheritance_flags_drop_the_parents_rotation_and_translation_axes():
     """12.3: Rotate Z off keeps the child's offset where full inheritance puts it but its axes
     unrotated; Move X off zeroes the parent's X."""
     turned = {"name": "Car", "path_constraint": {"paths": [{"shape": "Road"}], "follow": True}}
-    t = tree([turned], [{"name": "Kid", "parent": "Car", "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [10, 0, 0]],
+    t = tree([turned], [{"name": "Kid", "parent": "Car",
+                         "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [10, 0, 0]],
                          "inherit": {"rotate": [True, True, False]}}],
              shapes=[line("Road", (0, 0, 0), (0, 100, 0))])
     m = world(t, "Kid", 5)
@@ -82,7 +86,8 @@ def test_inheritance_flags_drop_the_parents_rotation_and_translation_axes():
 def test_a_sheared_parent_with_a_rotate_flag_off_is_refused_naming_the_node_and_frame():
     t = tree([{"name": "Car", "path_constraint": PATH}],
              [{"name": "Shear", "transform": [[1, 0, 0], [0.5, 1, 0], [0, 0, 1], [0, 0, 0]]},
-              {"name": "Kid", "parent": "Shear", "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]],
+              {"name": "Kid", "parent": "Shear",
+               "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]],
                "inherit": {"rotate": [False, True, True]}}])
     with pytest.raises(MaxpathError, match=r"Kid: .*sheared or mirrored.*\(frame 0\)"):
         maxpath.evaluate(scene_from_tree(t))
@@ -159,7 +164,7 @@ def test_average_divides_by_the_weights_at_tick_zero():
     np.testing.assert_allclose(m[3], [0, 0, 0], atol=1e-9)
 
 
-# --- 14.2: rotation lists ------------------------------------------------------------------------------------
+# --- 14.2: rotation lists -----------------------------------------------------------------------------
 
 def quat_z(deg):
     a = math.radians(deg) / 2
@@ -177,7 +182,8 @@ def test_an_additive_rotation_list_pre_rotates_on_top_of_the_path_frame():
 
 def test_pose_to_pose_blends_from_the_entering_frame():
     obj = {"name": "B", "path_constraint": {"paths": [{"shape": "Road"}], "follow": True},
-           "rotation_list": {"average": True, "layers": [{"rotation": quat_z(90)}, {"rotation": quat_z(30), "weight": 50}]}}
+           "rotation_list": {"average": True,
+                             "layers": [{"rotation": quat_z(90)}, {"rotation": quat_z(30), "weight": 50}]}}
     m = world(tree([obj]), "B", 5)
     # last = slerp(90 deg, 30 deg, 0.5) = 60 deg, applied to the entering R (identity here)
     c, s = math.cos(math.radians(60)), math.sin(math.radians(60))
@@ -217,7 +223,7 @@ def test_a_look_at_with_no_weight_is_the_identity_with_a_warning():
     assert [w.code for w in ev.warnings] == ["look-at-zero-weights"]
 
 
-# --- 15.7: the legacy LookAt controller -----------------------------------------------------------------------
+# --- 15.7: the legacy LookAt controller ---------------------------------------------------------------
 
 def test_a_target_camera_with_roll():
     target = {"name": "Cam.Target", "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]]}

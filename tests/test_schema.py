@@ -6,6 +6,7 @@ import copy
 import glob
 import json
 import os
+from pathlib import Path
 
 import jsonschema
 import pytest
@@ -30,7 +31,7 @@ def validator():
 @pytest.mark.parametrize("sample", sorted(glob.glob(os.path.join(ROOT, "samples", "*.json"))),
                          ids=os.path.basename)
 def test_samples_are_valid(validator, sample):
-    errors = list(validator.iter_errors(json.load(open(sample))))
+    errors = list(validator.iter_errors(json.loads(Path(sample).read_text())))
     assert errors == [], [e.message for e in errors]
 
 
@@ -60,7 +61,7 @@ def test_every_generated_version_2_scene_is_valid(validator, tree):
     lambda t: t.__setitem__("nodes", [{"name": "Rig"}]),  # version 2 fields in a version 1 file
 ])
 def test_broken_scenes_are_rejected(validator, breakage):
-    tree = copy.deepcopy(json.load(open(os.path.join(ROOT, "samples", "quickstart.json"))))
+    tree = copy.deepcopy(json.loads(Path(os.path.join(ROOT, "samples", "quickstart.json")).read_text()))
     breakage(tree)
     assert list(validator.iter_errors(tree))
 
@@ -135,7 +136,7 @@ def test_schema_and_loader_agree_on_every_file(validator, path):
     def not_json(token):
         raise ValueError(f"{token} is not JSON")
     try:
-        tree = json.loads(open(path, "rb").read().decode("utf-8-sig"), parse_constant=not_json)
+        tree = json.loads(Path(path).read_bytes().decode("utf-8-sig"), parse_constant=not_json)
     except (ValueError, RecursionError):
         return  # not JSON at all: no tree for the schema to judge (the loader refuses it)
     assert_same_verdict(validator, tree)

@@ -84,7 +84,7 @@ def test_bezier_2d_handle_solve():
         for _ in range(200):
             s = (lo + hi) / 2
             X = 3 * (1 - s) ** 2 * s * x1 + 3 * (1 - s) * s * s * x2 + s ** 3
-            lo, hi = (s, hi) if X < x else (lo, s)
+            lo, hi = (s, hi) if x > X else (lo, s)
         y = 10 * (3 * (1 - s) * s * s + s ** 3)  # P1 = 0, P2 = 10
         assert at(c, [frame])[0] == pytest.approx(y, abs=1e-9)
 

@@ -24,7 +24,8 @@ def run(*args):
 def _usd_positions(path, codes):
     stage = Usd.Stage.Open(str(path))
     prim = stage.GetPrimAtPath("/World/Box001")
-    return stage, np.array([np.array(UsdGeom.Xformable(prim).ComputeLocalToWorldTransform(Usd.TimeCode(float(c))))[3, :3]
+    xf = UsdGeom.Xformable(prim)
+    return stage, np.array([np.array(xf.ComputeLocalToWorldTransform(Usd.TimeCode(float(c))))[3, :3]
                             for c in codes])
 
 
@@ -49,8 +50,10 @@ def test_retime_in_gltf(tmp_path):
     out = tmp_path / "shot.glb"
     assert run("bake", QUICK, "-o", out, "--fps", "60").exit_code == 0
     times = np.arange(0, 201) / 60.0  # 200 frames at 60 fps
-    got = np.array(three_sample(str(out), times.astype(np.float32).astype(float))["objects"]["Box001"]).reshape(-1, 4, 4)
-    want = maxpath.evaluate(maxpath.load_scene(QUICK), frames=np.arange(0, 201) / 2.0).objects["Box001"].positions
+    got = three_sample(str(out), times.astype(np.float32).astype(float))["objects"]["Box001"]
+    got = np.array(got).reshape(-1, 4, 4)
+    want = maxpath.evaluate(maxpath.load_scene(QUICK), frames=np.arange(0, 201) / 2.0)
+    want = want.objects["Box001"].positions
     np.testing.assert_allclose(got[:, 3, :3], (want @ Z_TO_Y_UP) * 0.0254, atol=2e-6)
 
 

@@ -12,7 +12,6 @@ from pxr import Gf, Usd, UsdGeom, UsdValidation
 import maxpath
 from helpers import circle_tree, line_tree, scene_from_tree
 from maxpath.convert import Z_TO_Y_UP
-from maxpath.formats.gltf import GltfOptions
 from maxpath.formats.usd import UsdOptions
 from maxpath.options import BakeOptions, FrameOptions
 from maxpath.pipeline import bake
@@ -173,13 +172,15 @@ def test_paths_are_bezier_basis_curves_in_world_space(tmp_path):
     bake(scene_from_tree(tree), out)
     stage = Usd.Stage.Open(out)
     c = UsdGeom.BasisCurves(stage.GetPrimAtPath("/World/Paths/C"))
-    assert (c.GetTypeAttr().Get(), c.GetBasisAttr().Get(), c.GetWrapAttr().Get()) == ("cubic", "bezier", "periodic")
+    assert (c.GetTypeAttr().Get(), c.GetBasisAttr().Get(), c.GetWrapAttr().Get()) == \
+        ("cubic", "bezier", "periodic")
     pts = np.array(c.GetPointsAttr().Get())
     assert len(pts) == 12 and list(c.GetCurveVertexCountsAttr().Get()) == [12]
     np.testing.assert_allclose(pts[0], [105, 6, 7])
     o = UsdGeom.BasisCurves(stage.GetPrimAtPath("/World/Paths/Open"))
     assert o.GetWrapAttr().Get() == "nonperiodic"
-    np.testing.assert_allclose(np.array(o.GetPointsAttr().Get()), [[0, 0, 0], [10, 0, 0], [20, 0, 0], [30, 0, 0]])
+    np.testing.assert_allclose(np.array(o.GetPointsAttr().Get()),
+                               [[0, 0, 0], [10, 0, 0], [20, 0, 0], [30, 0, 0]])
     bake(scene_from_tree(tree), str(tmp_path / "np.usda"), BakeOptions(paths=False))
     assert not Usd.Stage.Open(str(tmp_path / "np.usda")).GetPrimAtPath("/World/Paths")
 

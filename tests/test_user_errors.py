@@ -6,6 +6,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -16,7 +17,7 @@ CAR = os.path.join(ROOT, "samples", "car_with_wheels.json")
 
 def maxpath(*args, cwd=None):
     return subprocess.run([sys.executable, "-c", "from maxpath.cli import main; main()", *map(str, args)],
-                          capture_output=True, text=True, cwd=cwd)
+                          capture_output=True, text=True, cwd=cwd, check=False)
 
 
 def one_line(p, *fragments):
@@ -92,13 +93,15 @@ def test_diff_compares_a_subset_of_objects(tmp_path):
      "did you mean 'smooth'?"),
     (lambda t: t["shapes"][0]["splines"][0]["knots"][0].update(segment="linear"),
      "got 'linear'; did you mean 'line'?"),
-    (lambda t: t["objects"][0]["path_constraint"].update(percent={"type": "Bezier", "keys": [{"time": 0, "value": 1}]}),
+    (lambda t: t["objects"][0]["path_constraint"].update(
+        percent={"type": "Bezier", "keys": [{"time": 0, "value": 1}]}),
      "got 'Bezier'; did you mean 'bezier'?"),
-    (lambda t: t["objects"][0]["path_constraint"].update(percent={"type": "bezier", "keys": [{"in_tangent": 0}]}),
+    (lambda t: t["objects"][0]["path_constraint"].update(
+        percent={"type": "bezier", "keys": [{"in_tangent": 0}]}),
      "/objects/0/path_constraint/percent/keys/0: missing required fields 'time' and 'value'"),
 ])
 def test_enum_values_get_did_you_mean_and_missing_fields_are_named_together(tmp_path, edit, expected):
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     edit(tree)
     p = tmp_path / "s.json"
     p.write_text(json.dumps(tree))

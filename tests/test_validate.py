@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from pathlib import Path
 
 import jsonschema
 from click.testing import CliRunner
@@ -46,7 +47,7 @@ def test_every_independent_problem_and_nothing_false(tmp_path):
 
 
 def test_xml_messages_name_elements(tmp_path):
-    tree = json.load(open(QUICK))
+    tree = json.loads(Path(QUICK).read_text())
     x = render(tree).replace("<path ", "<paths ").replace(' follow="', ' folow="')
     p = tmp_path / "m.xml"
     p.write_text(x)
@@ -71,6 +72,7 @@ def test_json_output_folders_and_stdout(tmp_path):
     by_file = {os.path.basename(f["file"]): f for f in doc["files"]}
     assert set(by_file) == {"good.json", "bad.json"}
     assert by_file["good.json"]["valid"] and not by_file["bad.json"]["valid"]
-    assert {p["location"] for p in by_file["bad.json"]["problems"]} >= {"/time/fps", "/objects/0/path_constraint/axis"}
+    locations = {p["location"] for p in by_file["bad.json"]["problems"]}
+    assert locations >= {"/time/fps", "/objects/0/path_constraint/axis"}
     r = run("validate", folder / "good.json")
     assert r.exit_code == 0 and r.stdout == ""

@@ -90,5 +90,7 @@ def test_binary_and_packaged_usd_with_options_are_the_same_through_the_worker(tm
     bake(scene, str(b), options, worker=False)
     stages = [Usd.Stage.Open(str(p)) for p in (a, b)]  # kept alive while their layers are read
     text = [s.Flatten().ExportToString() for s in stages]
-    strip = lambda t: "\n".join(line for line in t.splitlines() if "worker." not in line and "here." not in line)  # noqa: E731
+
+    def strip(t):
+        return "\n".join(line for line in t.splitlines() if "worker." not in line and "here." not in line)
     assert strip(text[0]) == strip(text[1])

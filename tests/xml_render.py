@@ -121,7 +121,9 @@ def _look_at(la, out, ind):
 
 def _inherit(v, out, ind):
     if v is not None:
-        out.append(f"{ind}<inherit{''.join(f' {k}=' + quoteattr(' '.join('true' if b else 'false' for b in x)) for k, x in v.items())}/>")
+        flags = "".join(f" {k}=" + quoteattr(" ".join("true" if b else "false" for b in x))
+                        for k, x in v.items())
+        out.append(f"{ind}<inherit{flags}/>")
 
 
 def _list(tag, lst, out, ind):
@@ -185,7 +187,9 @@ def render(tree) -> str:
             out.append("    </spline>")
         out.append("  </shape>")
     for n in tree.get("nodes", []):
-        out.append(f"  <node{_attrs(n, ('transform', 'camera', 'local_transform', 'inherit', 'look_at_controller', 'reference'))}>")
+        attrs = _attrs(n, ("transform", "camera", "local_transform", "inherit", "look_at_controller",
+                           "reference"))
+        out.append(f"  <node{attrs}>")
         _transform(n.get("transform"), out, "    ")
         _transform(n.get("local_transform"), out, "    ", "local_transform")
         _camera(n.get("camera"), out, "    ")

@@ -95,9 +95,12 @@ def dolly():
     s["objects"] = [{"name": "Camera001", "path_constraint": {
         "paths": [{"shape": "DollyTrack", "weight": 100}],
         "percent": {"type": "tcb", "keys": [
-            {"time": 0, "value": 0, "tension": 25, "continuity": 25, "bias": 25, "ease_to": 0, "ease_from": 50},
-            {"time": 120, "value": 70, "tension": 30, "continuity": 25, "bias": 25, "ease_to": 10, "ease_from": 10},
-            {"time": 200, "value": 100, "tension": 25, "continuity": 25, "bias": 25, "ease_to": 50, "ease_from": 0}]},
+            {"time": 0, "value": 0, "tension": 25, "continuity": 25, "bias": 25,
+             "ease_to": 0, "ease_from": 50},
+            {"time": 120, "value": 70, "tension": 30, "continuity": 25, "bias": 25,
+             "ease_to": 10, "ease_from": 10},
+            {"time": 200, "value": 100, "tension": 25, "continuity": 25, "bias": 25,
+             "ease_to": 50, "ease_from": 0}]},
         "follow": True, "axis": "z", "flip": True, "constant_velocity": True, "loop": False},
         "local_rotation": [0.0, 0.0, 0.0, 1.0]}]
     return s
@@ -233,8 +236,10 @@ def exporter_output_rig():
                 [0, round(-math.sin(a), 9), round(math.cos(a), 9)], [60, 35, -10]]
     s["nodes"] = [
         {"name": "Car wheel", "parent": "Car",
-         "local_transform": {"type": "sampled", "start": 0, "step": 1, "matrices": [spin(f) for f in range(61)]}},
-        {"name": "Chase aim", "parent": "Car", "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 20]],
+         "local_transform": {"type": "sampled", "start": 0, "step": 1,
+                             "matrices": [spin(f) for f in range(61)]}},
+        {"name": "Chase aim", "parent": "Car",
+         "local_transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 20]],
          "inherit": {"move": [True, True, True], "rotate": [True, True, False], "scale": [True, True, True]}},
         {"name": "Chase camera", "look_at_controller": {
             "target": "Chase aim", "axis": "z", "flip": False, "use_target_as_up": False,
@@ -471,7 +476,8 @@ def bobbing_boat():
     s = header("bobbing_boat", 300, exporter="3.0")
     s["maxpath"] = 3
     river = [(0, 0, 0), (900, 250, 0), (1800, -100, 0), (2700, 300, 0), (3600, 0, 0)]
-    s["shapes"] = [{"name": "River", "transform": _identity((0, 0, 0)), "splines": [smooth_loop(river, closed=False)]}]
+    s["shapes"] = [{"name": "River", "transform": _identity((0, 0, 0)),
+                    "splines": [smooth_loop(river, closed=False)]}]
     bob = {"type": "xyz",
            "y": {"type": "bezier", "ort_after": "cycle", "keys": [
                bezier_key(0, 0, 0.4, 0.4), bezier_key(60, 12, 0, 0), bezier_key(120, 0, -0.4, -0.4)]},

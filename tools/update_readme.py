@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
@@ -32,7 +33,7 @@ def render(readme: str) -> str:
 
 def main():
     path = os.path.join(ROOT, "README.md")
-    text = open(path, encoding="utf-8").read()
+    text = Path(path).read_text(encoding="utf-8")
     new = render(text)
     if new != text:
         with open(path, "w", encoding="utf-8") as fh:
