@@ -48,17 +48,13 @@ class DryRun:
     changes: List[str]
 
 
-def _item(scene: Scene, name: str):
-    return scene.object(name) if scene.has_object(name) else scene.node(name)
-
-
 def _match(scene: Scene, names: Sequence[str], asset, target: AssetTarget, field_name: str) -> Matching:
     known = [o.name for o in scene.objects] + [n.name for n in scene.nodes]
     unknown = [k for k, _ in target.mapping if k not in known]
     if unknown:
         raise UsageError(f"--map: {listing(unknown, show=quote)} not in the scene "
                          f"(objects and nodes: {listing(known)})")
-    sources = [(n, getattr(_item(scene, n), field_name)) for n in names]
+    sources = [(n, getattr(scene.entity(n), field_name)) for n in names]
     return resolve(sources, asset.candidates(), dict(target.mapping), asset.path, asset.lookup,
                    field_name, asset.normalize, asset.prefer)
 
@@ -121,7 +117,7 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
     warnings: List[Diagnostic] = list(timeline.warnings) + list(asset.diagnostics)
     # evaluate and convert: every matched entity's world in the asset's basis and units
     converted: Dict[str, np.ndarray] = {}
-    bases = {n: basis.for_item(_item(scene, n).camera) for n in names}
+    bases = {n: basis.for_item(scene.entity(n).camera) for n in names}
 
     def hook(members, lo, hi, r):
         n = hi - lo
@@ -155,7 +151,7 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
             raise OutputError(f"{name}: its parent in the asset is singular (zero scale) at some "
                               "frames: the motion cannot be written relative to it")
         kind = "object" if scene.has_object(name) else "computed"
-        node = ch.assemble(name, kind, None, bake_camera(_item(scene, name).camera, frames, timebase,
+        node = ch.assemble(name, kind, None, bake_camera(scene.entity(name).camera, frames, timebase,
                                                          basis.unit_scale, warnings, name))
         if node.sheared:
             if family.capabilities(options).sheared_local != "matrix":

@@ -7,7 +7,7 @@ from __future__ import annotations
 import contextlib
 import os
 import secrets
-from typing import Iterator, List, Sequence
+from typing import Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
 from .errors import OutputError
 
@@ -19,23 +19,43 @@ def temp_name(target: str) -> str:
     return os.path.join(d, f".{stem}.maxpath-{secrets.token_hex(4)}.tmp{ext}")
 
 
-def same_file(a: str, b: str) -> bool:
-    """The same path, or two paths of one existing file (links, case-insensitive systems)."""
-    if os.path.abspath(a) == os.path.abspath(b):
-        return True
+def _identity(path: str) -> Optional[Tuple[int, int]]:
+    """Which file a path reaches (device, inode), or None when it reaches none."""
     try:
-        return os.path.exists(a) and os.path.exists(b) and os.path.samefile(a, b)
+        st = os.stat(path)
     except OSError:
-        return False
+        return None
+    return st.st_dev, st.st_ino
+
+
+def overwritten(outputs: Iterable[str], inputs: Iterable[str]) -> Optional[Tuple[str, str]]:
+    """The guard that no output lands on an input, for every command: the first of ``outputs``
+    that is one of ``inputs`` (the same path, or one file reached by two paths: a link, a
+    case-insensitive system) as ``(output, input)``, or None. Each file is looked at once, so a
+    batch of thousands of scenes is checked in linear time."""
+    given = [i for i in inputs if i]
+    by_path = {os.path.abspath(i): i for i in given}
+    by_identity: Dict[Tuple[int, int], str] = {}
+    for i in given:
+        found = _identity(i)
+        if found is not None:
+            by_identity.setdefault(found, i)
+    for out in outputs:
+        hit = by_path.get(os.path.abspath(out))
+        if hit is None and by_identity:
+            found = _identity(out)
+            hit = by_identity.get(found) if found is not None else None
+        if hit is not None:
+            return out, hit
+    return None
 
 
 def check_target(target: str, inputs: Sequence[str] = (), what: str = "the input scene") -> None:
-    """Refuse a target that is one of the inputs (``what`` names them in the message) or whose
-    folder cannot be written."""
+    """Refuse a target that is one of the inputs (:func:`overwritten`; ``what`` names them in the
+    message) or whose folder cannot be written."""
     target_abs = os.path.abspath(target)
-    for src in inputs:
-        if src and same_file(src, target_abs):
-            raise OutputError(f"{target}: refusing to overwrite {what}")
+    if overwritten([target_abs], inputs) is not None:
+        raise OutputError(f"{target}: refusing to overwrite {what}")
     folder = os.path.dirname(target_abs)
     if os.path.exists(folder) and not os.path.isdir(folder):
         raise OutputError(f"{target}: {folder} is a file, not a folder")

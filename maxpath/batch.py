@@ -20,12 +20,12 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
-from .atomic import write_bytes_atomic
+from .atomic import overwritten, write_bytes_atomic
 from .errors import MaxpathError, UsageError
 from .options import Limits
 from .matching import asset_for
 from .assets import AssetTarget, bake_onto_asset
-from .diagnostics import Diagnostic, in_file, selected
+from .diagnostics import Diagnostic, in_file, warning_check
 from .pipeline import bake
 from .readers import load_scene
 from .scene_files import DEFAULT_GLOBS, is_selftest_manifest
@@ -105,6 +105,19 @@ def find_jobs(sources: Sequence[str], out_dir: str, fmt: str,
             seen.add(j.output)
             unique.append(j)
     return sorted(unique, key=lambda j: j.output)
+
+
+def check_writes(jobs: Sequence[Job], fmt: str, options) -> None:
+    """No output (nor a .gltf's side .bin) may land on a scene of the run: refused before any
+    scene is converted (a glob such as '*.gltf' over the output folder would do it)."""
+    from .formats import FORMATS
+    family = FORMATS[fmt].family
+    written = {w: j for j in jobs for w in family.written_files(j.output, fmt, options)}
+    hit = overwritten(written, [j.source for j in jobs])
+    if hit is not None:
+        w, scene = hit
+        raise UsageError(f"{w}: the output of {written[w].source} would replace the scene {scene}: "
+                         "write the outputs to another folder (or narrow --glob)")
 
 
 MANIFEST = ".maxpath-batch.json"
@@ -320,13 +333,7 @@ def run_job(job: Job, options, fmt: str, strict: bool, limits=None,
         created = _make_folder(job.output)
         loaded: List[Diagnostic] = []
         scene = load_scene(job.source, strict=strict, warnings=loaded, limits=limits or Limits())
-        check = None
-        if fail_on:
-            def check(found):
-                every = selected(loaded + in_file(found, job.source), fail_on)
-                if every:
-                    raise MaxpathError(f"{job.source}: {len(every)} warning(s) with --warnings-as-errors; "
-                                       f"the first: {every[0].text(with_file=True)}")
+        check = warning_check(fail_on, job.source, loaded)
         if asset is None:
             report = bake(scene, job.output, options, fmt, check=check)
         else:

@@ -214,12 +214,15 @@ def parse_frames(text: Optional[str]):
     return start, end, step
 
 
-def load(path: str, lenient: bool, limits):
+def load(path: str, lenient: bool, limits, warnings: Optional[list] = None):
+    """The scene at ``path``; its load warnings are printed (and added to ``warnings``)."""
     from .readers import load_scene  # lazy: numpy
-    warnings: list = []
-    scene = load_scene(path, strict=not lenient, limits=limits, warnings=warnings)
-    for w in warnings:
+    found: list = []
+    scene = load_scene(path, strict=not lenient, limits=limits, warnings=found)
+    for w in found:
         warn(w.text(with_file=True))
+    if warnings is not None:
+        warnings += found
     return scene
 
 
@@ -228,16 +231,8 @@ def limits_from(kw: dict):
 
 
 def select_objects(scene, names):
-    """--object: objects or (version 3) computed nodes of the scene."""
-    if not names:
-        return None
-    known = [o.name for o in scene.objects] + [n.name for n in scene.nodes if n.computed]
-    for n in names:
-        if n not in known:
-            what = "object or computed node" if scene.version >= 3 else "object"
-            raise UsageError(f"{scene.file}: --object: no {what} named {quote(n)} "
-                             f"(objects: {listing(known)})")
-    return list(dict.fromkeys(names))
+    """--object: objects or (version 3) computed nodes of the scene (Scene.select)."""
+    return scene.select(names, option="--object") if names else None
 
 
 def report_warnings(evaluation):
@@ -310,8 +305,8 @@ def bake_options(f):
 
 def failing_codes(kw: dict):
     """-W and --fail-on as diagnostic code patterns (none: warnings do not fail)."""
-    codes = tuple(kw.pop("fail_on"))
-    return ("*",) if kw.pop("warnings_as_errors") else codes
+    from .diagnostics import failing_codes as codes
+    return codes(kw.pop("warnings_as_errors"), kw.pop("fail_on"))
 
 
 def given_options(ctx) -> List[str]:
@@ -391,9 +386,11 @@ def bake(ctx, scene, output, fmt, over, onto, map_file, dry_run, quiet, verbose,
     limits = limits_from(kw)
     fail_on = failing_codes(kw)
     options = make_bake_options(kw)
-    sc = load(scene, lenient, limits)
+    loaded: list = []
+    sc = load(scene, lenient, limits, loaded)
     select_objects(sc, options.objects)
-    check = _failing_check(fail_on, scene)
+    from .diagnostics import warning_check
+    check = warning_check(fail_on, scene, loaded)  # the load's warnings count too, as in batch
     if over or onto:
         report = _bake_onto_asset(sc, output, fmt, options, over, onto, map_file, dry_run, check, given)
         if report is None:
@@ -428,20 +425,6 @@ def _bake_details(sc, report, options, asset) -> None:
     for w in report.warnings:
         codes[w.code] = codes.get(w.code, 0) + 1
     info("  warnings: " + (", ".join(f"{c} x{n}" for c, n in sorted(codes.items())) or "none"), 1)
-
-
-def _failing_check(codes, scene_path):
-    """The check a bake runs before writing: a warning of one of ``codes`` fails it."""
-    if not codes:
-        return None
-
-    def check(found):
-        from .diagnostics import selected
-        bad = selected(found, codes)
-        if bad:
-            raise MaxpathError(f"{scene_path}: {len(bad)} warning(s) with --warnings-as-errors; the "
-                               f"first: {bad[0].text()}")
-    return check
 
 
 def _bake_onto_asset(sc, output, fmt, options, over, onto, map_file, dry_run, check, given):
@@ -775,7 +758,7 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
     if asset:
         from .matching import check_asset_pattern
         check_asset_pattern(asset[1])
-    _check_batch_writes(every_job, fmt, options)
+    b.check_writes(every_job, fmt, options)
     if report:
         from .atomic import check_report
         records = [b.record_path(out_dir, split), b.record_path(out_dir)]
@@ -877,27 +860,6 @@ def batch_merge(reports, output, quiet, verbose, **_limits):
     bad = merged["failed"] + merged["not_tried"]
     info(summary(merged, len(reports), output))
     click.get_current_context().exit(ExitCode.DIFFERENT if bad else ExitCode.OK)
-
-
-def _check_batch_writes(jobs, fmt: str, options) -> None:
-    """No output (nor a .gltf's side .bin) may land on a scene of the run: refused before any
-    scene is converted (a glob such as '*.gltf' over the output folder would do it)."""
-    def identity(path):
-        with contextlib.suppress(OSError):
-            st = os.stat(path)
-            return st.st_dev, st.st_ino
-        return None
-    # each scene by path and by file identity (links), found once: one stat per file, not per pair
-    sources = {os.path.abspath(j.source): j.source for j in jobs}
-    by_identity = {identity(j.source): j.source for j in jobs}
-    by_identity.pop(None, None)
-    family = FORMATS[fmt].family
-    for j in jobs:
-        for written in family.written_files(j.output, fmt, options):
-            hit = sources.get(os.path.abspath(written)) or by_identity.get(identity(written))
-            if hit is not None:
-                raise UsageError(f"{written}: the output of {j.source} would replace the scene {hit}: "
-                                 "write the outputs to another folder (or narrow --glob)")
 
 
 def _check_batch_options(fmt: str, options, asset, given) -> None:

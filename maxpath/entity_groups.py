@@ -18,9 +18,9 @@ import numpy as np
 
 from .controllers import PerMember, RowError, Rows, Running, Worlds, position_kind, rotation_kind
 from .curves import stack_curves
-from .hierarchy import LocalScale, NodeTransform
+from .hierarchy import SHEARED_SAMPLES, LocalScale, NodeTransform, sheared_samples_text
 from .model import (INHERIT_ALL, Inherit, Node, PathConstraint, RotationValue, SampledMatrices,
-                    SampledQuaternions, SampledVectors, Scene, SceneObject)
+                    SampledQuaternions, SampledVectors, SceneObject)
 from .controllers.vectors import VectorTrack
 
 ORTHOGONAL = 1e-6        # 12.3's precondition: rows of P3 mutually orthogonal within this
@@ -284,8 +284,7 @@ class ChildGroup:
 
     def warnings(self, member: int) -> List[Tuple[str, str]]:
         if self.sheared_samples:
-            return [("sheared-samples", f"local_transform: {self.sheared_samples} sheared samples are "
-                     "interpolated per component, not as a rigid body")]
+            return [(SHEARED_SAMPLES, f"local_transform: {sheared_samples_text(self.sheared_samples)}")]
         return []
 
     def evaluate(self, rows: Rows, worlds: Worlds) -> ChunkResult:
@@ -398,13 +397,3 @@ def compile_group(entities: Sequence[Entity], tables):
     if first.look_at_controller is not None:
         return LegacyLookAtGroup(entities, tables)  # type: ignore[arg-type]
     return ChildGroup(entities, tables)  # type: ignore[arg-type]
-
-
-def computed(scene: Scene) -> List[str]:
-    """Every computed entity of a scene, in file order: objects, then computed nodes."""
-    return [o.name for o in scene.objects] + [n.name for n in scene.nodes if n.computed]
-
-
-def entity(scene: Scene, name: str) -> Entity:
-    return scene.object(name) if scene.has_object(name) else scene.node(name)
-

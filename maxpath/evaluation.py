@@ -13,7 +13,6 @@ import numpy as np
 
 from .diagnostics import Diagnostic
 from .model import Scene
-from .entity_groups import computed
 from .scheduler import DEFAULT_CHUNK, Evaluator
 from .timeline import scene_frames
 
@@ -100,7 +99,7 @@ def check(scene: Scene, frames: Optional[Union[Sequence[float], np.ndarray]] = N
     Returns the evaluation's warnings. ``maxpath validate`` runs it on each scene that reads."""
     at = scene_frames(scene) if frames is None else np.asarray(frames, dtype=np.float64)
     found: List[Diagnostic] = []
-    for w in Evaluator(scene, at).stream(computed(scene), lambda members, lo, hi, r: None):
+    for w in Evaluator(scene, at).stream(scene.computed_names(), lambda members, lo, hi, r: None):
         found += w
     return found
 
@@ -118,13 +117,10 @@ def evaluate(scene: Scene, frames: Optional[Union[Sequence[float], np.ndarray]] 
     """
     at = scene_frames(scene) if frames is None else np.asarray(frames, dtype=np.float64)
     if objects is None:
-        names = computed(scene)  # objects first
+        names = scene.computed_names()  # objects first
         object_names, node_names = names[:len(scene.objects)], names[len(scene.objects):]
     else:
-        names = list(objects)
-        for n in names:
-            if not scene.has_object(n) and not (scene.has_node(n) and scene.node(n).computed):
-                raise KeyError(n)  # an unknown name, before any work
+        names = scene.select(objects)  # an unknown name: a UsageError naming it, before any work
         object_names = [n for n in names if scene.has_object(n)]
         node_names = [n for n in names if not scene.has_object(n)]
     nf = len(at)

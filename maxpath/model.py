@@ -8,7 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Dict, Mapping, Optional, Tuple, Union
+from typing import Dict, Iterable, List, Mapping, Optional, Tuple, Union
+
+from .errors import UsageError
+from .text import listing, quote
 
 Vec3 = Tuple[float, float, float]
 Quat = Tuple[float, float, float, float]
@@ -449,3 +452,37 @@ class Scene:
 
     def object(self, name: str) -> SceneObject:
         return self._index[2][name]
+
+    def entity(self, name: str) -> Union[SceneObject, Node]:
+        """The object called ``name``, else the node (objects and nodes share one namespace);
+        a :class:`~maxpath.errors.UsageError` naming it when the scene has neither."""
+        nodes, _, objects = self._index
+        found = objects.get(name) or nodes.get(name)
+        if found is None:
+            known = [o.name for o in self.objects] + [n.name for n in self.nodes]
+            raise UsageError(f"{self.file or 'the scene'}: no object or node named {quote(name)} "
+                             f"(objects and nodes: {listing(known)})")
+        return found
+
+    def computed_names(self) -> List[str]:
+        """Every computed entity, in file order: the objects, then the computed nodes."""
+        return [o.name for o in self.objects] + [n.name for n in self.nodes if n.computed]
+
+    def select(self, names: Optional[Iterable[str]] = None, option: str = "") -> List[str]:
+        """The one validation of the entity names a caller asks for (evaluate's ``objects``, a
+        bake's ``BakeOptions.objects``, the command line's ``--object``): the computed entities
+        named, each once in the order given, or every one (None). An unknown name is a
+        :class:`~maxpath.errors.UsageError` naming it (``option``, e.g. "--object", says which
+        option gave it), before any work."""
+        if names is None:
+            return self.computed_names()
+        wanted = list(dict.fromkeys(names))
+        known = self.computed_names()
+        have = set(known)
+        for n in wanted:
+            if n not in have:
+                what = "object or computed node" if self.version >= 3 else "object"
+                where = f"{option}: " if option else ""
+                raise UsageError(f"{self.file or 'the scene'}: {where}no {what} named {quote(n)} "
+                                 f"(objects: {listing(known)})")
+        return wanted

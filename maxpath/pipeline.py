@@ -31,11 +31,11 @@ from .diagnostics import Diagnostic
 from .errors import OutputError
 from .formats import Format, check_options, format_for
 from .formats.base import ChunksDisagree
+from .hierarchy import SHEARED_SAMPLES, sheared_samples_text
 from .text import quote
 from .model import Camera, Node, Scene, SceneObject
 from .options import BakeOptions
 from .paths import prepare_paths
-from .entity_groups import computed
 from .reduce import reduce_node
 from .scheduler import DEFAULT_CHUNK, Evaluator
 from .tables import SceneTables
@@ -62,10 +62,10 @@ def output_layout(scene: Scene, objects: Sequence[str]) -> List[Tuple[str, str, 
         wanted.add(n.name)
     for name in objects:
         wanted.add(name)
-        p = _item(scene, name, "").parent
+        p = scene.entity(name).parent
         while p is not None and p not in wanted:
             wanted.add(p)
-            p = _item(scene, p, "").parent
+            p = scene.entity(p).parent
     out: List[Tuple[str, str, Optional[str]]] = []
     placed: set = set()
     nodes: List[Union[Node, SceneObject]] = [n for n in scene.nodes if n.name in wanted]
@@ -94,11 +94,7 @@ def output_layout(scene: Scene, objects: Sequence[str]) -> List[Tuple[str, str, 
 
 def selected_objects(scene: Scene, options: BakeOptions) -> List[str]:
     """The entities a bake evaluates: every object and computed node, or the ones named."""
-    names = computed(scene) if options.objects is None else list(options.objects)
-    for n in names:
-        if not scene.has_object(n) and not (scene.has_node(n) and scene.node(n).computed):
-            raise KeyError(n)  # an unknown name, before any work
-    return names
+    return scene.select(options.objects)  # an unknown name: a UsageError naming it, before any work
 
 
 @dataclass(frozen=True)
@@ -146,13 +142,6 @@ def bake_camera(camera: Optional[Camera], frames: np.ndarray, tb: Timebase,
                        None if camera.far is None else camera.far * unit_scale)
 
 
-def _item(scene: Scene, name: str, kind: str):
-    """The object or node called ``name`` (``kind`` from the layout, or "" to look it up)."""
-    if kind == "object" or (not kind and scene.has_object(name)):
-        return scene.object(name)
-    return scene.node(name)
-
-
 class _Bake:
     """One bake's evaluation and conversion state: the evaluator (each entity once), the frames,
     the basis; the steps below use it."""
@@ -172,7 +161,7 @@ class _Bake:
         if name is None:
             return None
         m = self.evaluator.at(name, self.rows(lo, hi))
-        basis = self.scope.basis.for_item(_item(self.scene, name, "").camera)
+        basis = self.scope.basis.for_item(self.scene.entity(name).camera)
         return world_to_output(m[:, 3], m[:, :3], basis)
 
     def converted_many(self, parents: Sequence[str], lo: int, hi: int):
@@ -183,7 +172,7 @@ class _Bake:
         count = len(parents)
         rows = Rows(member, np.tile(self.ticks[lo:hi], count), np.tile(np.arange(lo, hi), count))
         m = self.evaluator.gather(parents, member, rows)
-        cams = [_item(self.scene, p, "").camera is not None for p in parents]
+        cams = [self.scene.entity(p).camera is not None for p in parents]
         p, lin = world_to_output(m[:, 3], m[:, :3], self.scope.basis)
         if any(cams):  # a camera parent's local axes are not converted (section 11)
             sel = np.repeat(np.array(cams), n)
@@ -206,7 +195,7 @@ class _Bake:
         if not objects:
             return []
         basis = self.scope.basis
-        bases = {k: basis.for_item(_item(self.scene, part[k][0], part[k][1]).camera) for k in objects}
+        bases = {k: basis.for_item(self.scene.entity(part[k][0]).camera) for k in objects}
 
         def hook(members, lo, hi, r):
             n = hi - lo
@@ -249,7 +238,7 @@ class _Bake:
         singular parent, and for a sheared local in formats that cannot hold one)."""
         ch = LocalChannels(len(self.frames), keep_linear=True)
         if kind in ("object", "computed"):
-            nb = self.scope.basis.for_item(_item(self.scene, name, kind).camera)
+            nb = self.scope.basis.for_item(self.scene.entity(name).camera)
 
             def hook(members, lo, hi, r):
                 ch.world(lo, hi, r.positions, r.scales[:, :, None] * r.rotations, nb)
@@ -294,16 +283,14 @@ def bake_nodes(scene: Scene, sc: BakeScope, options: BakeOptions, progress: Prog
             if kind == "node":
                 sheared = sc.tables.node_world(name).sheared_samples
                 if sheared:
-                    warnings[k].append(Diagnostic("sheared-samples", f"{sheared} sheared transform "
-                                                  "samples are interpolated per component, not as a "
-                                                  "rigid body", name))
+                    warnings[k].append(Diagnostic(SHEARED_SAMPLES, sheared_samples_text(sheared), name))
                 bake_.node_world(channels[k], name, parent)  # type: ignore[arg-type]
         for k, (name, kind, parent) in enumerate(part):
             ch = channels[k]
             assert ch is not None
             channels[k] = None  # the node below holds what it needs
             w = warnings[k]
-            cam = bake_camera(_item(scene, name, kind).camera, frames, sc.tables.timebase, basis.unit_scale,
+            cam = bake_camera(scene.entity(name).camera, frames, sc.tables.timebase, basis.unit_scale,
                               w, name)
             node = ch.assemble(name, kind, None if parent is None else index[parent], cam)
             if ch.singular:

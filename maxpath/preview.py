@@ -124,7 +124,7 @@ def preview_figure(scene, objects: Optional[Sequence[str]] = None, axes_every: O
             # start and end first: they win over the frame numbers near them
             labels[:0] = [(m.positions[0, [i, j]], f"start ({_frame_label(frames[0])})", color, (5, -10)),
                           (m.positions[-1, [i, j]], f"end ({_frame_label(frames[-1])})", color, (5, 5))]
-            camera = _entity(scene, name).camera is not None
+            camera = scene.entity(name).camera is not None
             for target in aims.get(name, ()):  # a look-at: a line to its target, now and then
                 if target not in motions:
                     continue
@@ -172,7 +172,7 @@ def preview_figure(scene, objects: Optional[Sequence[str]] = None, axes_every: O
         curve_ax.text(0.5, 0.5, "no percent curve: no path constraint among these entities",
                       ha="center", va="center", transform=curve_ax.transAxes, fontsize=9, color="0.4")
     src = os.path.basename(scene.file) if scene.file else "scene"
-    cams = any(_entity(scene, n).camera is not None for n in names)
+    cams = any(scene.entity(n).camera is not None for n in names)
     fig.suptitle(f"{src}: axes every {every} frames (X red, Y green, Z blue"
                  + ("; camera view direction amber" if cams else "") + ")")
     fig.tight_layout()
@@ -200,16 +200,12 @@ def _place_labels(fig, ax, labels) -> List[str]:
     return shown
 
 
-def _entity(scene, name):
-    return scene.object(name) if scene.has_object(name) else scene.node(name)
-
-
 def _aims(scene, names) -> dict:
     """name -> the targets it looks at (Look-At constraints, look-at layers, LookAt controllers)."""
     from .model import LookAt, RotationList
     out = {}
     for n in names:
-        item = _entity(scene, n)
+        item = scene.entity(n)
         if scene.has_object(n):
             rot = item.rotation
             looks = [rot] if isinstance(rot, LookAt) else [

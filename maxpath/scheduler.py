@@ -23,8 +23,9 @@ from .allocator import keep_freed_memory
 from .controllers import RowError, Rows, conditions
 from .diagnostics import Diagnostic
 from .errors import MaxpathError
+from .hierarchy import SHEARED_SAMPLES, sheared_samples_text
 from .model import Node, PositionList, RotationValue, Scene
-from .entity_groups import (LEGACY_CONDITIONS, ChunkResult, Entity, Group, compile_group, depends_on, entity,
+from .entity_groups import (LEGACY_CONDITIONS, ChunkResult, Entity, Group, compile_group, depends_on,
                   group_key)
 from .tables import SceneTables
 from .timebase import Timebase
@@ -233,7 +234,7 @@ class Evaluator:
         """Objects grouped by what they share (``group_key``), each group compiled once and cut
         into batches of about ``chunk`` rows (a long object is one batch, walked in chunks)."""
         groups: Dict[object, List[int]] = {}
-        items = [entity(self.scene, n) for n in names]
+        items = [self.scene.entity(n) for n in names]
         for i, item in enumerate(items):
             groups.setdefault(group_key(item), []).append(i)
         per = max(1, self.chunk // max(len(self.frames), 1))
@@ -332,9 +333,8 @@ class Evaluator:
             name = names[member]
             warnings = [Diagnostic(code, text, name) for code, text in group.warnings(batch.first + j)]
             if sheared:
-                warnings.append(Diagnostic("sheared-samples", f"parent {quote(group.parent)}: {sheared} "
-                                           "sheared transform samples are interpolated per "
-                                           "component, not as a rigid body", name))
+                warnings.append(Diagnostic(SHEARED_SAMPLES, f"parent {quote(group.parent)}: "
+                                           f"{sheared_samples_text(sheared)}", name))
             for key, text in self._conditions.items():
                 if key in hit and j in hit[key]:
                     warnings.append(Diagnostic(key, text, name,

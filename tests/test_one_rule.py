@@ -1,0 +1,88 @@
+"""One rule, one place: -W / --fail-on decide alike for every command, the scene's load warnings
+included; no output lands on an input; an entity is found by name in one place."""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from maxpath.cli import main
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+QUICK = os.path.join(ROOT, "samples", "quickstart.json")
+
+
+def run(*args):
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def _lenient_scene(folder: Path) -> Path:
+    """quickstart with a field maxpath does not know: --lenient loads it with an unknown-field
+    warning, and nothing else warns."""
+    tree = json.loads(Path(QUICK).read_text())
+    tree["objects"][0]["colour"] = "red"
+    path = folder / "shot.json"
+    path.write_text(json.dumps(tree))
+    return path
+
+
+@pytest.mark.parametrize("flags", [["-W"], ["--fail-on", "unknown-field"], ["--fail-on", "unknown-*"]])
+def test_bake_fails_on_a_load_warning_as_batch_does(tmp_path, flags):
+    scene = _lenient_scene(tmp_path)
+    out = tmp_path / "shot.usda"
+    r = run("bake", scene, "--lenient", "-o", out, *flags)
+    assert r.exit_code == 2, r.output
+    assert "1 warning(s) with --warnings-as-errors" in r.output and "colour" in r.output, r.output
+    assert not out.exists()
+    r = run("batch", scene, "--lenient", "-o", tmp_path / "b", "--format", "usda", *flags)
+    assert r.exit_code == 1 and "1 warning(s) with --warnings-as-errors" in r.stderr, r.output
+    assert not (tmp_path / "b" / "shot.usda").exists()
+
+
+def test_a_load_warning_of_another_code_fails_neither(tmp_path):
+    scene = _lenient_scene(tmp_path)
+    r = run("bake", scene, "--lenient", "-o", tmp_path / "shot.usda", "--fail-on", "vertical-*")
+    assert r.exit_code == 0 and (tmp_path / "shot.usda").exists(), r.output
+    assert "unknown field" in r.output
+    r = run("batch", scene, "--lenient", "-o", tmp_path / "b", "--format", "usda", "--fail-on", "vertical-*")
+    assert r.exit_code == 0 and (tmp_path / "b" / "shot.usda").exists(), r.output
+
+
+def test_no_output_lands_on_an_input_by_path_or_through_a_link(tmp_path):
+    from maxpath.atomic import overwritten
+    scene = tmp_path / "shot.json"
+    scene.write_text("{}")
+    (tmp_path / "link.json").symlink_to(scene)
+    assert overwritten([str(tmp_path / "out.usda")], [str(scene)]) is None
+    assert overwritten([str(tmp_path / "out.usda"), str(tmp_path / "x" / ".." / "shot.json")],
+                       [str(scene)]) == (str(tmp_path / "x" / ".." / "shot.json"), str(scene))
+    assert overwritten([str(tmp_path / "link.json")], ["", str(scene)]) == (str(tmp_path / "link.json"),
+                                                                           str(scene))
+
+
+def test_an_unknown_entity_is_a_maxpath_error_naming_it_for_library_callers(tmp_path):
+    import maxpath
+    from maxpath.errors import MaxpathError
+    scene = maxpath.load_scene(QUICK)
+    assert scene.entity("Box001") is scene.object("Box001")
+    with pytest.raises(MaxpathError, match="no object or node named 'Nope'"):
+        scene.entity("Nope")
+    with pytest.raises(MaxpathError, match=r"quickstart.json: no object named 'Nope' \(objects: Box001\)"):
+        maxpath.evaluate(scene, frames=[0], objects=["Nope"])
+    with pytest.raises(MaxpathError, match="no object named 'Nope'"):
+        maxpath.bake(scene, str(tmp_path / "x.usda"), maxpath.BakeOptions(objects=("Nope",)))
+    assert not os.listdir(tmp_path)
+    assert scene.select(["Box001", "Box001"]) == ["Box001"]
+    r = run("eval", QUICK, "--object", "Nope")
+    assert r.exit_code == 2 and "--object: no object named 'Nope'" in r.output
+
+
+def test_the_sheared_samples_warning_is_worded_in_one_place():
+    import glob
+    texts = [p for p in glob.glob(os.path.join(ROOT, "maxpath", "**", "*.py"), recursive=True)
+             if "sheared transform samples" in Path(p).read_text(encoding="utf-8")
+             or "sheared samples are" in Path(p).read_text(encoding="utf-8")]
+    assert [os.path.relpath(p, ROOT) for p in texts] == [os.path.join("maxpath", "hierarchy.py")]
