@@ -37,7 +37,8 @@ def test_provides_a_writer_a_reader_side_files_and_onto_mode():
     assert p.asset_mode is not None and p.asset_mode.name == "onto"
     assert FAMILY.written_files("a/x.gltf", "gltf", BakeOptions(outputs=(GltfOptions(embed=False),))) == (
         "a/x.gltf", os.path.join("a", "x.bin"))
-    assert FAMILY.written_files("a/x.glb", "glb", BakeOptions(outputs=(GltfOptions(embed=False),))) == ("a/x.glb",)
+    assert FAMILY.written_files("a/x.glb", "glb", BakeOptions(outputs=(GltfOptions(embed=False),))) == \
+        ("a/x.glb",)
 
 
 def test_basis_is_y_up_in_meters():
@@ -60,4 +61,5 @@ def test_writes_what_its_reader_reads_back_as_evaluated(tmp_path, scene, ext):
     got = load_tracks(out).in_units(scene.units.meters_per_unit)
     want = evaluate(scene, frames=np.arange(0, 11))
     for name, m in want.objects.items():
-        np.testing.assert_allclose(got.tracks[name].positions, m.positions, atol=1e-5 * (1 + np.abs(m.positions).max()))
+        np.testing.assert_allclose(got.tracks[name].positions, m.positions,
+                                   atol=1e-5 * (1 + np.abs(m.positions).max()))

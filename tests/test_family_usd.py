@@ -61,4 +61,5 @@ def test_writes_what_its_reader_reads_back_as_evaluated(tmp_path, scene, ext):
     got = load_tracks(out)
     want = evaluate(scene, frames=np.arange(0, 11))
     for name, m in want.objects.items():
-        np.testing.assert_allclose(got.tracks[name].positions, m.positions, atol=1e-6 * (1 + np.abs(m.positions).max()))
+        np.testing.assert_allclose(got.tracks[name].positions, m.positions,
+                                   atol=1e-6 * (1 + np.abs(m.positions).max()))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from pathlib import Path
 from dataclasses import dataclass
 
 import pytest
@@ -45,9 +46,8 @@ def toy_write(data, target, ext, options):
     nodes = [(n.name, None if n.parent is None else data.nodes[n.parent].name, n.sheared)
              for n in data.iter_nodes()]
     written.append((streamed, nodes))
-    with atomic_outputs(target) as (tmp,):
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(f"<!doctype html><pre>{json.dumps(nodes)}</pre>")
+    with atomic_outputs(target) as (tmp,), open(tmp, "w", encoding="utf-8") as f:
+        f.write(f"<!doctype html><pre>{json.dumps(nodes)}</pre>")
 
 
 def toy_capabilities(options: BakeOptions) -> Capabilities:
@@ -69,7 +69,7 @@ def toy():
 
 def sheared_rig():
     """A rotated, non-uniformly scaled parent: its follow-on child's local is sheared."""
-    tree = json.load(open(os.path.join(ROOT, "samples", "vehicle_on_rig.json")))
+    tree = json.loads(Path(os.path.join(ROOT, "samples", "vehicle_on_rig.json")).read_text())
     c, s = math.cos(0.6), math.sin(0.6)
     tree["nodes"] = [{"name": "Base", "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [10, 20, 30]]},
                      {"name": "Arm", "parent": "Base", "transform": [[3 * c, 3 * s, 0], [-s, c, 0], [0, 0, 1],
@@ -86,7 +86,7 @@ def test_a_write_only_family_registered_from_outside_bakes(tmp_path, toy):
     out = str(tmp_path / "shot.toy")
     report = bake(sheared_rig(), out, BakeOptions(frames=FEW))
     assert report.format == "toy" and os.path.isfile(out)
-    assert open(out, encoding="utf-8").read().startswith("<!doctype html>")
+    assert Path(out).read_text(encoding="utf-8").startswith("<!doctype html>")
     (streamed, nodes), = written
     assert not streamed and [n for n, _, _ in nodes][:2] == ["Base", "Arm"]
 
@@ -121,9 +121,11 @@ def test_a_write_only_format_is_refused_where_a_reader_is_needed(tmp_path, toy):
 
 def test_the_options_contract_covers_a_registered_family(tmp_path, toy):
     with pytest.raises(UsageError, match="--toy-sheared applies to toy pages"):
-        bake(sheared_rig(), str(tmp_path / "x.usda"), BakeOptions(frames=FEW, outputs=(ToyOptions("matrix"),)))
+        bake(sheared_rig(), str(tmp_path / "x.usda"),
+             BakeOptions(frames=FEW, outputs=(ToyOptions("matrix"),)))
     with pytest.raises(UsageError, match="--markers applies to glTF outputs"):
-        bake(sheared_rig(), str(tmp_path / "x.toy"), BakeOptions(frames=FEW, outputs=(GltfOptions(markers=True),)))
+        bake(sheared_rig(), str(tmp_path / "x.toy"),
+             BakeOptions(frames=FEW, outputs=(GltfOptions(markers=True),)))
 
 
 def test_a_taken_extension_or_name_is_refused():
@@ -156,9 +158,11 @@ def test_outside_formats_only_batch_prune_names_a_family_module():
             if not f.endswith(".py"):
                 continue
             path = os.path.join(folder, f)
-            for node in ast.walk(ast.parse(open(path, encoding="utf-8").read())):
+            for node in ast.walk(ast.parse(Path(path).read_text(encoding="utf-8"))):
                 if isinstance(node, ast.ImportFrom) and node.module and (
-                        node.module.startswith(("formats.", "maxpath.formats.")) or ".formats." in node.module) \
+                        node.module.startswith(("formats.", "maxpath.formats."))
+                        or ".formats." in node.module) \
                         and not node.module.endswith("formats.base"):
                     named.append((os.path.relpath(path, ROOT), node.module, [a.name for a in node.names]))
-    assert named == [(os.path.join("maxpath", "batch.py"), "formats.usd", ["clips_folder", "is_clips_folder"])]
+    assert named == [(os.path.join("maxpath", "batch.py"), "formats.usd",
+                      ["clips_folder", "is_clips_folder"])]
