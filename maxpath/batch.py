@@ -25,7 +25,8 @@ from .errors import MaxpathError, UsageError
 from .options import Limits
 from .matching import asset_for
 from .assets import AssetTarget, bake_onto_asset
-from .diagnostics import Diagnostic, in_file, warning_check
+from .diagnostics import Diagnostic, in_file
+from .gate import warning_check
 from .pipeline import bake
 from .readers import load_scene
 from .scene_files import DEFAULT_GLOBS, is_selftest_manifest

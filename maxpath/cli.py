@@ -305,7 +305,7 @@ def bake_options(f):
 
 def failing_codes(kw: dict):
     """-W and --fail-on as diagnostic code patterns (none: warnings do not fail)."""
-    from .diagnostics import failing_codes as codes
+    from .gate import failing_codes as codes
     return codes(kw.pop("warnings_as_errors"), kw.pop("fail_on"))
 
 
@@ -389,7 +389,7 @@ def bake(ctx, scene, output, fmt, over, onto, map_file, dry_run, quiet, verbose,
     loaded: list = []
     sc = load(scene, lenient, limits, loaded)
     select_objects(sc, options.objects)
-    from .diagnostics import warning_check
+    from .gate import warning_check
     check = warning_check(fail_on, scene, loaded)  # the load's warnings count too, as in batch
     if over or onto:
         report = _bake_onto_asset(sc, output, fmt, options, over, onto, map_file, dry_run, check, given)
