@@ -18,7 +18,7 @@ import numpy as np
 
 from .controllers import PerMember, RowError, Rows, Running, Worlds, position_kind, rotation_kind
 from .curves import stack_curves
-from .hierarchy import SHEARED_SAMPLES, LocalScale, NodeTransform, sheared_samples_text
+from .hierarchy import LocalScale, NodeTransform, sheared_samples_text
 from .model import (INHERIT_ALL, Inherit, Node, PathConstraint, RotationValue, SampledMatrices,
                     SampledQuaternions, SampledVectors, SceneObject)
 from .controllers.vectors import VectorTrack
@@ -284,7 +284,7 @@ class ChildGroup:
 
     def warnings(self, member: int) -> List[Tuple[str, str]]:
         if self.sheared_samples:
-            return [(SHEARED_SAMPLES, f"local_transform: {sheared_samples_text(self.sheared_samples)}")]
+            return [("sheared-samples", f"local_transform: {sheared_samples_text(self.sheared_samples)}")]
         return []
 
     def evaluate(self, rows: Rows, worlds: Worlds) -> ChunkResult:

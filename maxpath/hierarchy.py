@@ -19,9 +19,6 @@ from .timebase import Timebase, sample_intervals
 ORTHONORMAL_TOLERANCE = 1e-6  # section 9: a sample's R farther than this from a rotation is sheared
 
 
-SHEARED_SAMPLES = "sheared-samples"  # the diagnostic code (docs/warnings.md)
-
-
 def sheared_samples_text(count: int) -> str:
     """The one wording of the ``sheared-samples`` warning (callers prefix whose samples)."""
     return f"{count} sheared transform samples are interpolated per component, not as a rigid body"

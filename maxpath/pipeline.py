@@ -31,7 +31,7 @@ from .diagnostics import Diagnostic
 from .errors import OutputError
 from .formats import Format, check_options, format_for
 from .formats.base import ChunksDisagree
-from .hierarchy import SHEARED_SAMPLES, sheared_samples_text
+from .hierarchy import sheared_samples_text
 from .text import quote
 from .model import Camera, Node, Scene, SceneObject
 from .options import BakeOptions
@@ -283,7 +283,7 @@ def bake_nodes(scene: Scene, sc: BakeScope, options: BakeOptions, progress: Prog
             if kind == "node":
                 sheared = sc.tables.node_world(name).sheared_samples
                 if sheared:
-                    warnings[k].append(Diagnostic(SHEARED_SAMPLES, sheared_samples_text(sheared), name))
+                    warnings[k].append(Diagnostic("sheared-samples", sheared_samples_text(sheared), name))
                 bake_.node_world(channels[k], name, parent)  # type: ignore[arg-type]
         for k, (name, kind, parent) in enumerate(part):
             ch = channels[k]

@@ -23,7 +23,7 @@ from .allocator import keep_freed_memory
 from .controllers import RowError, Rows, conditions
 from .diagnostics import Diagnostic
 from .errors import MaxpathError
-from .hierarchy import SHEARED_SAMPLES, sheared_samples_text
+from .hierarchy import sheared_samples_text
 from .model import Node, PositionList, RotationValue, Scene
 from .entity_groups import (LEGACY_CONDITIONS, ChunkResult, Entity, Group, compile_group, depends_on,
                   group_key)
@@ -333,7 +333,7 @@ class Evaluator:
             name = names[member]
             warnings = [Diagnostic(code, text, name) for code, text in group.warnings(batch.first + j)]
             if sheared:
-                warnings.append(Diagnostic(SHEARED_SAMPLES, f"parent {quote(group.parent)}: "
+                warnings.append(Diagnostic("sheared-samples", f"parent {quote(group.parent)}: "
                                            f"{sheared_samples_text(sheared)}", name))
             for key, text in self._conditions.items():
                 if key in hit and j in hit[key]:
