@@ -6,6 +6,7 @@ import base64
 import json
 import os
 import re
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -57,7 +58,7 @@ def test_the_page_embeds_the_bytes_bake_writes(tmp_path, sample):
 
 def test_default_output_is_beside_the_scene(tmp_path):
     scene = tmp_path / "shot.json"
-    scene.write_bytes(open(QUICK, "rb").read())
+    scene.write_bytes(Path(QUICK).read_bytes())
     r = run("view", scene)
     assert r.exit_code == 0, r.output
     assert (tmp_path / "shot.html").exists()
@@ -131,8 +132,8 @@ def test_the_installed_bundle_is_built_from_these_sources():
     assert bundle.built_digest(), "the page's script is not built: pip install -e . (needs node and npm)"
     assert bundle.built_digest() == bundle.inputs_digest(os.path.join(ROOT, "viewer")), \
         "the page's script is older than viewer/: run pip install -e . again"
-    lic = open(os.path.join(bundle.ASSETS, bundle.LICENSES), encoding="utf-8").read()
-    pins = json.load(open(os.path.join(ROOT, "viewer", "package.json")))["dependencies"]
+    lic = Path(os.path.join(bundle.ASSETS, bundle.LICENSES)).read_text(encoding="utf-8")
+    pins = json.loads(Path(os.path.join(ROOT, "viewer", "package.json")).read_text())["dependencies"]
     assert f"three.js {pins['three']}" in lic and "MIT License" in lic
 
 

@@ -57,7 +57,7 @@ def play(jobs):
         json.dump(jobs, fh)
     try:
         out = subprocess.run(["node", os.path.join(JS, "view_page.mjs"), CHROMIUM, fh.name],
-                             capture_output=True, text=True, timeout=300, cwd=JS)
+                             capture_output=True, text=True, timeout=300, cwd=JS, check=False)
     finally:
         os.remove(fh.name)
     assert out.returncode == 0, out.stderr[-3000:]
@@ -153,11 +153,13 @@ def test_stepping_and_looking_through_a_camera(pages, tmp_path):
     car = pages[os.path.join(ROOT, "samples", "car_with_wheels.json")]
     walk = pages[os.path.join(ROOT, "samples", "walkthrough_camera.json")]
     coaster = pages[os.path.join(ROOT, "samples", "coaster_target_camera.json")]
-    car_steps = [{"frame": 0}, {"frame": 37}, {"key": "ArrowRight"}, {"key": "ArrowRight"}, {"key": "ArrowLeft"},
+    car_steps = [{"frame": 0}, {"frame": 37}, {"key": "ArrowRight"}, {"key": "ArrowRight"},
+                 {"key": "ArrowLeft"},
                  {"frame": 60}, {"select": "Car"}, {"frameSelection": True},
                  {"screenshot": os.path.join(shots, "view-car.png")},
                  {"view": "top"}, {"screenshot": os.path.join(shots, "view-car-top.png")}]
-    walk_steps = [{"frame": 40}, {"through": "WalkCam"}, {"frame": 150}, {"frame": 233}, {"key": "ArrowRight"},
+    walk_steps = [{"frame": 40}, {"through": "WalkCam"}, {"frame": 150}, {"frame": 233},
+                  {"key": "ArrowRight"},
                   {"screenshot": os.path.join(shots, "view-walkthrough-camera.png")}, {"through": None}]
     coaster_steps = [{"frame": 50}, {"select": "Cart"}, {"frameSelection": True},
                      {"screenshot": os.path.join(shots, "view-coaster.png")}]
@@ -166,7 +168,8 @@ def test_stepping_and_looking_through_a_camera(pages, tmp_path):
     # the car: frames 0, 37, 38, 39, 38, 60; each state's matrices are eval's at that frame
     frames, want, _, extent = expected(os.path.join(ROOT, "samples", "car_with_wheels.json"))
     for state, k in zip(car_r["states"], [0, 37, 38, 39, 38, 60, 60, 60, 60], strict=True):
-        assert state["index"] == k and state["frame"] == frames[k] and state["label"] == f"frame {frames[k]:g}"
+        assert state["index"] == k and state["frame"] == frames[k]
+        assert state["label"] == f"frame {frames[k]:g}"
         for name, mats in want.items():
             assert_matrices(state["nodes"][name], mats[k:k + 1], extent, f"car frame {k} {name}")
     assert car_r["states"][0]["webgl"] is True  # the screenshots show a real WebGL drawing
@@ -194,7 +197,7 @@ def test_a_pipeline_reads_check_with_dump_dom(pages, tmp_path):
     out = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
                           "--disable-background-networking", "--disable-component-update", "--disable-sync",
                           f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom", f"file://{page}#check"],
-                         capture_output=True, text=True, timeout=120)
+                         capture_output=True, text=True, timeout=120, check=False)
     assert out.returncode == 0, out.stderr[-2000:]
     m = re.search(r'<pre id="maxpath-check">(.*?)</pre>', out.stdout, re.S)
     assert m, out.stdout[-500:]

@@ -31,8 +31,9 @@ def test_a_wheel_from_a_clean_copy_ships_the_page_script(tmp_path):
         shutil.copyfile(os.path.join(ROOT, name), src / name)
     assert not (src / "maxpath" / "view" / "assets").exists()
     dist = tmp_path / "dist"
-    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "--disable-pip-version-check",
-                        "-w", str(dist), str(src)], capture_output=True, text=True, timeout=900)
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet",
+                        "--disable-pip-version-check",
+                        "-w", str(dist), str(src)], capture_output=True, text=True, timeout=900, check=False)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     (wheel,) = dist.glob("maxpath-*.whl")
     with zipfile.ZipFile(wheel) as z:
@@ -47,7 +48,7 @@ def test_a_wheel_from_a_clean_copy_ships_the_page_script(tmp_path):
     r = subprocess.run([sys.executable, "-c", "import maxpath.view.bundle as b, sys; print(b.ASSETS); "
                         "from maxpath.cli import main; sys.exit(main(sys.argv[1:]))", "view",
                         os.path.join(ROOT, "samples", "quickstart.json"), "-o", str(page)],
-                       capture_output=True, text=True, env=env, timeout=300, cwd=str(tmp_path))
+                       capture_output=True, text=True, env=env, timeout=300, cwd=str(tmp_path), check=False)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip().startswith(str(tmp_path / "site"))
     assert script in page.read_text("utf-8")
