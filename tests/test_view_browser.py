@@ -14,6 +14,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -208,7 +209,7 @@ def test_a_pipeline_reads_check_with_dump_dom(pages, tmp_path):
 def test_diff_html_shows_the_worst_frame_the_cli_reports(tmp_path):
     """Two motions that differ (a knot moved): the report's worst frame is the one `diff` reports
     for the largest difference against its tolerance; one click sets the view there."""
-    tree = json.load(open(os.path.join(ROOT, "samples", "quickstart.json")))
+    tree = json.loads(Path(os.path.join(ROOT, "samples", "quickstart.json")).read_text())
     knot = tree["shapes"][0]["splines"][0]["knots"][1]
     for key in ("point", "in", "out"):
         knot[key][1] += 4.0
