@@ -144,7 +144,7 @@ def _translation(base, name, path, anchors):
     obj = scene.object(name)
     rig = Rig(scene)
     best = None
-    for a, t in zip(anchors, _anchor_ticks(scene, anchors)):
+    for a, t in zip(anchors, _anchor_ticks(scene, anchors), strict=False):
         c = coefficient(scene, obj, path, t)
         if best is None or abs(c) > abs(best[0]):
             best = (c, a, t)
@@ -179,7 +179,8 @@ def coefficient(scene, obj, path, t):
         return 0.0
     c = A(i) * _path_factor(scene, pl.layers[i].controller, path[-1], t)
     for j in range(i + 1, len(pl.layers)):
-        if isinstance(pl.layers[j].controller, PathConstraint) and curve_value(scene, pl.layers[j].weight, t) != 0:
+        if isinstance(pl.layers[j].controller, PathConstraint) \
+                and curve_value(scene, pl.layers[j].weight, t) != 0:
             c *= 1.0 - A(j)
     return c
 
@@ -207,7 +208,7 @@ def _rotation(base, name, path, anchors):
     scene = load(base)
     obj = scene.object(name)
     rig = Rig(scene)
-    for a, t in zip(anchors, _anchor_ticks(scene, anchors)):
+    for a, t in zip(anchors, _anchor_ticks(scene, anchors), strict=False):
         T = rig.entering(obj, t)
         s = local_scale_at(scene, obj, t)
         if any(x == 0 for x in s):

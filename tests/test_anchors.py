@@ -116,14 +116,17 @@ def test_a_position_list_path_layer_followed_by_a_path_layer_at_50_percent():
     """14.1 and 16.2: the second layer moves the point halfway from the first layer's towards its
     own, so c = 1 * (1 - 0.5): at frame 5, a = (25, 0, 2.5) and the anchor (25, 2, 2.5) gives
     X = (0, 4, 0)."""
-    layers = [{"path_constraint": {"paths": [{"shape": "Road"}], "relative": True, "relative_offset": "anchor"}},
+    layers = [{"path_constraint": {"paths": [{"shape": "Road"}], "relative": True,
+                                   "relative_offset": "anchor"}},
               {"path_constraint": {"paths": [{"shape": "Up"}]}, "weight": 50}]
     obj = {"name": "Rig", "position_list": {"layers": layers}, "anchors": [anchor(5, I3, [25, 2, 2.5])]}
     t = tree([obj])
     scene = scene_from_tree(t)
-    assert scene.objects[0].position.layers[0].controller.relative_offset == pytest.approx((0, 4, 0), abs=1e-12)
+    offset = scene.objects[0].position.layers[0].controller.relative_offset
+    assert offset == pytest.approx((0, 4, 0), abs=1e-12)
     assert scene.objects[0].solved[0].field == "position_list/layers/0/path_constraint/relative_offset"
-    np.testing.assert_allclose(world(t, "Rig", 10)[3], [50, 2, 5], atol=1e-9)  # 0.5 (100, 4, 0) + 0.5 (0, 0, 10)
+    # 0.5 (100, 4, 0) + 0.5 (0, 0, 10)
+    np.testing.assert_allclose(world(t, "Rig", 10)[3], [50, 2, 5], atol=1e-9)
 
 
 # --- 16.3: rotation unknowns ----------------------------------------------------------------------
@@ -166,7 +169,8 @@ def test_a_look_at_layer_at_full_weight_followed_by_a_rotation_layer_under_a_sca
            "local_scale": [1, 3, 0.5]}
     nodes = [{"name": "P", "transform": [[2, 0, 0], [0, 2, 0], [0, 0, 2], [5, 0, 1]]},
              {"name": "T", "transform": {"type": "sampled", "start": 0, "step": 10, "matrices": [
-                 [[1, 0, 0], [0, 1, 0], [0, 0, 1], [20, 30, 4]], [[1, 0, 0], [0, 1, 0], [0, 0, 1], [-20, 10, 9]]]}}]
+                 [[1, 0, 0], [0, 1, 0], [0, 0, 1], [20, 30, 4]],
+                 [[1, 0, 0], [0, 1, 0], [0, 0, 1], [-20, 10, 9]]]}}]
     v3 = tree([obj], nodes, version=3)
     w0 = world(v3, "Eye", 0)
     v4 = copy.deepcopy(v3)
@@ -189,7 +193,8 @@ def test_translation_is_solved_before_rotation_and_a_child_sees_its_parents_solv
                                                              "orientation_offset": q_about("x", 10)}}
     nodes = [{"name": "T", "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [50, 50, 0]]}]
     v3 = tree([cam, car], nodes, version=3)
-    v4 = scalar_anchors.anchor_tree(v3, {"Car": [("path_constraint", "relative_offset"), ("look_at", "relative_offset")],
+    v4 = scalar_anchors.anchor_tree(v3, {"Car": [("path_constraint", "relative_offset"),
+                                                 ("look_at", "relative_offset")],
                                          "Cam": [("look_at", "orientation_offset")]}, [0, 7])
     scene = scene_from_tree(v4)
     np.testing.assert_allclose(scene.object("Car").position.relative_offset, [0, 10, 0], atol=1e-6)
@@ -200,7 +205,8 @@ def test_translation_is_solved_before_rotation_and_a_child_sees_its_parents_solv
 # --- XML -------------------------------------------------------------------------------------------
 
 def test_xml_anchors_and_anchor_attributes_read_as_json_does():
-    pc = {"paths": [{"shape": "Road", "weight": weight_off_at(6)}], "relative": True, "relative_offset": "anchor"}
+    pc = {"paths": [{"shape": "Road", "weight": weight_off_at(6)}], "relative": True,
+          "relative_offset": "anchor"}
     obj = {"name": "Box", "path_constraint": pc, "base_position": "anchor",
            "anchors": [anchor(0, I3, [0, 1, 0]), anchor(8, I3, [3, -4, 7])]}
     t = tree([obj])
@@ -222,16 +228,19 @@ RELATIVE_PATH = {"paths": [{"shape": "Road"}], "relative": True, "relative_offse
 
 @pytest.mark.parametrize("obj, pattern", [
     # 16.1: at most one unknown of each kind
-    ({"name": "A", "path_constraint": RELATIVE_PATH, "base_position": "anchor", "anchors": [anchor(0, I3, [0, 0, 0])]},
+    ({"name": "A", "path_constraint": RELATIVE_PATH, "base_position": "anchor",
+      "anchors": [anchor(0, I3, [0, 0, 0])]},
      r"/objects/0/base_position: object 'A': more than one translation constant is \"anchor\" "
      r"\(path_constraint/relative_offset, base_position\)"),
     ({"name": "A", "path_constraint": RELATIVE_PATH, "anchors": [anchor(0, I3, [0, 0, 0])],
-      "rotation_list": {"layers": [{"look_at": {"targets": [{"node": "T"}], "orientation_offset": "anchor"}},
-                                   {"look_at": {"targets": [{"node": "T"}], "orientation_offset": "anchor"}}]}},
+      "rotation_list": {"layers": [
+          {"look_at": {"targets": [{"node": "T"}], "orientation_offset": "anchor"}},
+          {"look_at": {"targets": [{"node": "T"}], "orientation_offset": "anchor"}}]}},
      r"object 'A': rotation_list layer 0: a look-at layer is solved from anchors only when every later "
      r"layer is a rotation value, and layer 1 is not"),
     # "anchor" in another field
-    ({"name": "A", "path_constraint": RELATIVE_PATH, "local_scale": "anchor", "anchors": [anchor(0, I3, [0, 0, 0])]},
+    ({"name": "A", "path_constraint": RELATIVE_PATH, "local_scale": "anchor",
+      "anchors": [anchor(0, I3, [0, 0, 0])]},
      r"/objects/0/local_scale: 'local_scale' cannot be \"anchor\": only a path constraint's relative_offset"),
     ({"name": "A", "path_constraint": {"paths": [{"shape": "Road"}], "relative_offset": "anchor"},
       "anchors": [anchor(0, I3, [0, 0, 0])]},
@@ -244,7 +253,8 @@ RELATIVE_PATH = {"paths": [{"shape": "Road"}], "relative": True, "relative_offse
      r"relative_offset is \"anchor\" but relative \(Keep Initial Offset\) is off"),
     # no anchors
     ({"name": "A", "path_constraint": RELATIVE_PATH},
-     r"/objects/0/path_constraint/relative_offset: object 'A': path_constraint/relative_offset is \"anchor\" but "
+     r"/objects/0/path_constraint/relative_offset: object 'A': "
+     r"path_constraint/relative_offset is \"anchor\" but "
      r"the object has no anchors"),
     # the anchors do not determine it
     ({"name": "A", "path_constraint": {"paths": [{"shape": "Road", "weight": 0}], "relative": True,
@@ -256,7 +266,8 @@ RELATIVE_PATH = {"paths": [{"shape": "Road"}], "relative": True, "relative_offse
      r"do not determine position_list/layers/0/path_constraint/relative_offset: record one at a time where "
      r"a path weight is not 0, the layer's weight is not 0 and no later path layer"),
     # Rot not a rotation
-    ({"name": "A", "position": [0, 0, 0], "look_at": {"targets": [{"node": "T"}], "orientation_offset": "anchor"},
+    ({"name": "A", "position": [0, 0, 0],
+      "look_at": {"targets": [{"node": "T"}], "orientation_offset": "anchor"},
       "anchors": [anchor(0, [[1, 0, 0], [0.5, 1, 0], [0, 0, 1]], [0, 0, 0]), anchor(3, 2 * I3, [0, 0, 0])]},
      r"object 'A': the anchors \(anchor times 0, 3\) do not determine look_at/orientation_offset: at none is "
      r"the rotation the constraint writes a rotation"),
@@ -291,7 +302,8 @@ def test_anchor_needs_version_4():
         scene_from_tree(tree([{"name": "A", "path_constraint": {"paths": [{"shape": "Road"}]},
                                "anchors": [anchor(0, I3, [0, 0, 0])]}], version=3))
     # anchors without an "anchor" field are allowed and change nothing
-    plain = tree([{"name": "A", "path_constraint": {"paths": [{"shape": "Road"}]}, "anchors": [anchor(0, I3, [9, 9, 9])]}])
+    plain = tree([{"name": "A", "path_constraint": {"paths": [{"shape": "Road"}]},
+                   "anchors": [anchor(0, I3, [9, 9, 9])]}])
     np.testing.assert_allclose(world(plain, "A", 5)[3], [50, 0, 0], atol=1e-12)
 
 
@@ -409,7 +421,8 @@ def test_anchored_constants_give_the_worlds_of_the_constants_themselves(case):
         return
     assert not isinstance(plain, Exception), f"only the plain solve refused: {plain}"
     xml = loads_scene(render(v4).encode(), "xml")  # XML reads as JSON does
-    assert xml.objects == scene.objects and [o.solved for o in xml.objects] == [o.solved for o in scene.objects]
+    assert xml.objects == scene.objects
+    assert [o.solved for o in xml.objects] == [o.solved for o in scene.objects]
     # the same constants as the plain solve
     for o in scene.objects:
         for s in o.solved:
@@ -456,7 +469,8 @@ def test_info_shows_each_solved_constant_and_its_anchor():
 
 def camera_tree(reference, **camera):
     cam = {"name": "Cam", "path_constraint": {"paths": [{"shape": "Road"}]},
-           "camera": {"fov": {"type": "linear", "keys": [{"time": 0, "value": 40}, {"time": 10, "value": 60}]},
+           "camera": {"fov": {"type": "linear",
+                              "keys": [{"time": 0, "value": 40}, {"time": 10, "value": 60}]},
                       **camera},
            "reference": reference}
     return tree([cam])

@@ -112,7 +112,8 @@ def test_the_title_and_the_legend_give_one_spacing(tmp_path, monkeypatch):
     real_close(fig)
 
 
-@pytest.mark.parametrize("sample", ["car_with_wheels.json", "roller_coaster_loop.json", "aircraft_circuit.json"])
+@pytest.mark.parametrize("sample", ["car_with_wheels.json", "roller_coaster_loop.json",
+                                    "aircraft_circuit.json"])
 def test_legend_covers_no_track_and_views_keep_true_proportions(sample):
     """The legend has a row of its own (it overlaps neither view); each view has one scale on
     both axes (a unit across is as long as a unit up), and its limits hold every track."""
@@ -126,7 +127,8 @@ def test_legend_covers_no_track_and_views_keep_true_proportions(sample):
         fig.canvas.draw()
         renderer = fig.canvas.get_renderer()
         top, side = [ax for ax in fig.axes if ax.get_title().startswith(("Top", "Side"))]
-        (legend,) = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None and ax not in (top, side)
+        (legend,) = [ax.get_legend() for ax in fig.axes
+                     if ax.get_legend() is not None and ax not in (top, side)
                      and ax.get_legend().get_texts()[0].get_text().startswith("path")]
         box = legend.get_window_extent(renderer)
         for ax in (top, side):

@@ -153,7 +153,7 @@ def _reference(ref, out, ind):
     if ref:
         out.append(f"{ind}<reference>")
         camera = [k for k in ("fov", "aspect", "near", "far") if k in ref]  # version 4
-        for i, (t, m) in enumerate(zip(ref["times"], ref["transforms"])):
+        for i, (t, m) in enumerate(zip(ref["times"], ref["transforms"], strict=False)):
             extra = "".join(f' {k}="{_val(ref[k][i])}"' for k in camera)
             out.append(f'{ind}  <transform time="{_val(t)}"{extra}>{_val(m)}</transform>')
         out.append(f"{ind}</reference>")
