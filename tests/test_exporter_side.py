@@ -111,14 +111,16 @@ def test_the_v4_sample_follows_version_4():
     assert list(tree)[-2:] == ["source", "maxpath"]  # written last, as the streaming exporter does
     translation = re.compile(r"^(/path_constraint/relative_offset|/base_position|"
                              r"/position_list/layers/\d+/(path_constraint/relative_offset|base_position))$")
-    rotation = re.compile(r"^(/look_at|/rotation_list/layers/\d+/look_at)/(relative_offset|orientation_offset)$")
+    rotation = re.compile(r"^(/look_at|/rotation_list/layers/\d+/look_at)/"
+                          r"(relative_offset|orientation_offset)$")
     start, end = tree["time"]["start"], tree["time"]["end"]
     kinds = set()
     for obj in tree["objects"]:
         found = list(_anchored(obj))
         t = [p for p in found if translation.match(p)]
         r = [p for p in found if rotation.match(p)]
-        assert sorted(t + r) == sorted(found), f"{obj['name']}: anchors in fields that may not hold one: {found}"
+        assert sorted(t + r) == sorted(found), \
+            f"{obj['name']}: anchors in fields that may not hold one: {found}"
         assert len(t) <= 1 and len(r) <= 1, obj["name"]
         for p in r:  # relative_offset with Keep Initial Offset, orientation_offset without
             la = obj["look_at"] if p.startswith("/look_at") else None
@@ -138,7 +140,7 @@ def test_the_v4_sample_follows_version_4():
             ref = obj["reference"]
             for field in ("fov", "aspect", "near", "far"):
                 assert len(ref[field]) == len(ref["times"]), field
-            assert 0 < min(ref["fov"]) and max(ref["fov"]) < 180
+            assert min(ref["fov"]) > 0 and max(ref["fov"]) < 180
     assert kinds == {"translation", "rotation"}
     # the crate's base position is anchored where every weight is 0, as the exporter picks it
     (crate,) = [o for o in tree["objects"] if o["name"] == "Crate"]

@@ -301,10 +301,12 @@ def exporter_output_v4():
               {"name": "Drone", "look_at": {
                   "targets": [{"node": "Car", "weight": 50}], "target_axis": "x", "target_axis_flip": False,
                   "up_control": "axis_alignment", "upnode_axis": "z", "source_up_axis": "z",
-                  "source_up_axis_flip": False, "relative": True, "relative_offset": constants["drone_offset"]},
+                  "source_up_axis_flip": False, "relative": True,
+                  "relative_offset": constants["drone_offset"]},
                "local_scale": [1, 1, 1], "path_constraint": pc("Rail", follow=False)},
               {"name": "Dolly camera", "camera": {"fov": linear(50, 35), "fov_type": "horizontal",
-                                                  "aspect": 1.77777778, "film_width_mm": 36, "near": 1, "far": 20000},
+                                                  "aspect": 1.77777778, "film_width_mm": 36, "near": 1,
+                                                  "far": 20000},
                "local_rotation": [0, 0, 0, 1], "local_scale": [1, 1, 1],
                "path_constraint": pc("Rail", axis="z", flip=True)}]}
     ev = maxpath.evaluate(loads_scene(json.dumps(v3).encode()))
