@@ -353,7 +353,61 @@ def _manifest(folder: str) -> Optional[dict]:
         raise SceneError(f"not a readable self-test manifest ({why})", "", path) from None
     if not isinstance(doc, dict) or not isinstance(doc.get("cases"), list):
         raise SceneError("not a self-test manifest: expected an object with a \"cases\" list", "", path)
+    _check_manifest(doc, path)
     return doc
+
+
+def _kind(v) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, (int, float)):
+        return "a number"
+    if isinstance(v, str):
+        return "a string"
+    return "an array" if isinstance(v, list) else "an object" if isinstance(v, dict) else type(v).__name__
+
+
+def probes_of(v, where: str, file: str) -> Tuple[str, ...]:
+    """A case's probes: an array of strings (absent: none), as a manifest or a scene's
+    ``source.selftest`` block gives them; anything else is refused at its place."""
+    if v is None:
+        return ()
+    if not isinstance(v, list):
+        raise SceneError(f"expected an array of strings, got {_kind(v)}", where, file)
+    for i, p in enumerate(v):
+        if not isinstance(p, str):
+            raise SceneError(f"expected a string, got {_kind(p)}", f"{where}/{i}", file)
+    return tuple(v)
+
+
+# a case's optional fields and the type each must have (the manifest the exporter writes)
+_CASE_FIELDS: Dict[str, type] = {"case": str, "refusal": str, "refused_as_expected": bool}
+
+
+def _check_manifest(doc: dict, path: str) -> None:
+    """A self-test manifest's shape, checked as a scene's is: each field the verification reads,
+    of its type, or one line naming the manifest, the field and what was expected."""
+    for key, kind in (("application", str), ("measured", dict)):
+        if key in doc and not isinstance(doc[key], kind):
+            raise SceneError(f"expected {'a string' if kind is str else 'an object'}, got "
+                             f"{_kind(doc[key])}", f"/{key}", path)
+    for i, case in enumerate(doc["cases"]):
+        where = f"/cases/{i}"
+        if not isinstance(case, dict):
+            raise SceneError(f"expected an object, got {_kind(case)}", where, path)
+        if not isinstance(case.get("file"), str):
+            raise SceneError(f"expected a string (the scene's file), got {_kind(case.get('file'))}",
+                             f"{where}/file", path)
+        for key, case_kind in _CASE_FIELDS.items():
+            if key in case and not isinstance(case[key], case_kind):
+                raise SceneError(f"expected {'a string' if case_kind is str else 'true or false'}, got "
+                                 f"{_kind(case[key])}", f"{where}/{key}", path)
+        if case.get("scene_untouched") is not None and not isinstance(case["scene_untouched"], bool):
+            raise SceneError(f"expected true, false or null, got {_kind(case['scene_untouched'])}",
+                             f"{where}/scene_untouched", path)
+        probes_of(case.get("probes"), f"{where}/probes", path)
 
 
 def verify_paths(paths: Sequence[str], pos_tol: Optional[float] = None,
@@ -384,7 +438,7 @@ def verify_paths(paths: Sequence[str], pos_tol: Optional[float] = None,
                     if case.get("refused_as_expected") is True:  # nothing written, as it must be
                         why = case.get("refusal")
                         refusals.append(SceneCheck(full, case=str(case.get("case", case["file"])),
-                                                   probes=tuple(case.get("probes") or ()),
+                                                   probes=tuple(case.get("probes") or ()),  # checked
                                                    untouched=case.get("scene_untouched"), refused=True,
                                                    refusal=why if isinstance(why, str) else None))
                         continue
@@ -405,8 +459,10 @@ def verify_paths(paths: Sequence[str], pos_tol: Optional[float] = None,
             check.exporter = src.get("exporter")
             selftest = src.get("selftest")
             if isinstance(selftest, dict):  # the file says which case it is, too
-                check.case = check.case or selftest.get("case")
-                check.probes = check.probes or tuple(selftest.get("probes") or ())
+                named = selftest.get("case")
+                check.case = check.case or (named if isinstance(named, str) else None)
+                check.probes = check.probes or probes_of(selftest.get("probes"),
+                                                         "/source/selftest/probes", path)
             if any(o.reference is not None for o in list(scene.objects) + list(scene.nodes) if
                    not isinstance(o, Node) or o.computed):
                 check.result = verify(scene, pos_tol, rot_tol_deg)

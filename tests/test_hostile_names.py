@@ -112,3 +112,20 @@ def test_every_name_the_format_allows_round_trips(tmp_path, ext, name):
     code, out_text, err = cli("diff", out, path)
     assert code == 0, out_text + err
     assert "only in" not in out_text
+
+
+def test_a_cycle_and_a_list_of_shapes_quote_each_member_and_count_the_rest(tmp_path):
+    def cycle(d):
+        d["maxpath"] = 2
+        n = 5000
+        d["nodes"] = [{"name": f"n\n{i}", "parent": f"n\n{(i + 1) % n}",
+                       "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0]]} for i in range(n)]
+    line = one_error_line(cli("bake", scene(tmp_path, cycle), "-o", tmp_path / "o.usda"),
+                          "the parent links form a cycle: 'n\\n0' -> 'n\\n1' -> ", "(4,989 more)")
+    assert len(line) < 600
+
+    def shapes(d):
+        d["shapes"] = [dict(d["shapes"][0], name=f"Shape{i:04d}") for i in range(2000)]
+        d["objects"][0]["path_constraint"]["paths"][0]["shape"] = "Nope"
+    one_error_line(cli("info", scene(tmp_path, shapes)), "no shape named 'Nope' (shapes: Shape0000, ",
+                   "Shape0011 and 1,988 more)")

@@ -10,6 +10,7 @@ import defusedxml
 from defusedxml.ElementTree import fromstring
 
 from ..errors import SceneError
+from ..text import quote
 from .build import join
 
 # Attribute types per element (everything else is text, which the builder checks): one table
@@ -76,7 +77,7 @@ class _Converter:
         # ASCII decimal notation only, as JSON and XML Schema's xs:double write it: Python's
         # float() also takes '１', '٣', '1_0' and 'infinity', which no exporter means
         if not NUMBER_TEXT.fullmatch(text.strip()):
-            raise SceneError(f"expected a number, got {text.strip()[:40]!r}", where)
+            raise SceneError(f"expected a number, got {quote(text.strip()[:40])}", where)
         return float(text)
 
     def _numbers(self, text: str, where: str) -> List[float]:
@@ -91,7 +92,7 @@ class _Converter:
                 return True
             if low in ("false", "0"):
                 return False
-            raise SceneError(f"expected true or false, got {text!r}", where)
+            raise SceneError(f"expected true or false, got {quote(text)}", where)
         if kind == VECTOR:
             if text.strip() == "anchor":  # version 4: solved from the object's anchors (the
                 return "anchor"          # builder says where that is allowed)

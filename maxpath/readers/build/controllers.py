@@ -6,6 +6,7 @@ from dataclasses import replace
 from typing import Callable, Dict
 
 from ...errors import SceneError
+from ...text import listing, quote
 from ...model import (ConstantCurve, Curve, IDENTITY_QUAT, KeyedCurve, LinearKey, LookAt, LookAtTarget,
                       PathConstraint, PathTarget, PositionLayer, PositionList, PositionValue,
                       RotationLayer, RotationList, RotationValue, Shape, Time)
@@ -65,9 +66,9 @@ def _path_target(p, pp, ctx, tb, shapes):
     weight = pf.opt("weight", ConstantCurve(50.0), curve, ctx, tb)
     if shape not in shapes:
         if shape in ctx.failed_names:  # that shape has problems of its own, reported already
-            raise Consequence(f"shape {shape!r} has problems", pf.at("shape"))
-        names = ", ".join(shapes) if shapes else "none"
-        raise SceneError(f"no shape named {shape!r} (shapes: {names})", pf.at("shape"))
+            raise Consequence(f"shape {quote(shape)} has problems", pf.at("shape"))
+        names = listing(shapes)
+        raise SceneError(f"no shape named {quote(shape)} (shapes: {names})", pf.at("shape"))
     return PathTarget(shape, weight)
 
 
@@ -126,7 +127,7 @@ def look_at(v, ptr, ctx, tb, shapes=None, time=None):
     seen: Dict[str, int] = {}
     for i, t in enumerate(targets):
         if t.node in seen:
-            raise SceneError(f"{t.node!r} is a target twice (also at {f.at('targets')}/{seen[t.node]}): "
+            raise SceneError(f"{quote(t.node)} is a target twice (also at {f.at('targets')}/{seen[t.node]}): "
                              "3ds Max refuses that", join(join(f.at("targets"), i), "node"))
         seen[t.node] = i
     relative = f.opt("relative", False, boolean)

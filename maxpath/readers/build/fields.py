@@ -10,6 +10,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from ...diagnostics import Diagnostic
 from ...errors import SceneError
+from ...text import quote
 from ...model import AXES
 from ...options import Limits
 
@@ -41,8 +42,8 @@ class BuildContext:
             close = difflib.get_close_matches(name.strip("<>"), allowed, n=1, cutoff=0.6)
             hint = f"; did you mean {self.name(close[0])}?" if close else ""
         else:
-            msg = f"unknown field {name!r} (expected one of: {', '.join(allowed)})"
-            hint = f"; did you mean {close[0]!r}?" if close else ""
+            msg = f"unknown field {quote(name)} (expected one of: {', '.join(allowed)})"
+            hint = f"; did you mean {quote(close[0])}?" if close else ""
         msg += hint
         if self.strict:
             self.fail(SceneError(msg, join(ptr, name)))
@@ -179,7 +180,7 @@ def choice(v, ptr, choices: Sequence[str]) -> str:
             lowered = {c.lower(): c for c in choices}
             close = ([lowered[v.lower()]] if v.lower() in lowered else
                      difflib.get_close_matches(v.lower(), list(choices), n=1, cutoff=0.6))
-            hint = f"; did you mean {close[0]!r}?" if close else ""
+            hint = f"; did you mean {quote(close[0])}?" if close else ""
         raise SceneError(f"expected one of {', '.join(choices)}, got {got}{hint}", ptr)
     return v
 
@@ -323,7 +324,7 @@ def needs_v2(f: "Fields", ctx: BuildContext, keys) -> None:
         return
     for k in keys:
         if k in f.d:
-            raise SceneError(f"field {k!r} needs format version 2 (declare \"maxpath\": 2)", f.at(k))
+            raise SceneError(f"field {quote(k)} needs format version 2 (declare \"maxpath\": 2)", f.at(k))
 
 
 def needs_v3(f: "Fields", ctx: BuildContext, keys) -> None:
@@ -332,7 +333,7 @@ def needs_v3(f: "Fields", ctx: BuildContext, keys) -> None:
         return
     for k in keys:
         if k in f.d:
-            raise SceneError(f"field {k!r} needs format version 3 (declare \"maxpath\": 3)", f.at(k))
+            raise SceneError(f"field {quote(k)} needs format version 3 (declare \"maxpath\": 3)", f.at(k))
 
 
 def needs_v4(f: "Fields", ctx: BuildContext, keys) -> None:
@@ -351,7 +352,7 @@ def unique(items, ptr, kind):
         if it is None:
             continue
         if it.name in seen:
-            raise SceneError(f"duplicate {kind} name {it.name!r} (also at {ptr}/{seen[it.name]})",
+            raise SceneError(f"duplicate {kind} name {quote(it.name)} (also at {ptr}/{seen[it.name]})",
                              join(join(ptr, i), "name"))
         seen[it.name] = i
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Dict, List, Optional, Tuple
 
 from ...errors import SceneError
+from ...text import listing, quote, shown
 from ...model import LookAt, RotationList, SceneObject
 from .fields import join, unique
 
@@ -33,10 +34,12 @@ CYCLE_SHOWN = 12  # members of a cycle named in its error (a 100,000-node cycle 
 
 
 def _cycle_text(cycle: List[str]) -> str:
+    """The members of a cycle, each as messages show names (text.shown), at most CYCLE_SHOWN."""
     if len(cycle) <= CYCLE_SHOWN + 1:
-        return " -> ".join(cycle)
-    return " -> ".join(cycle[:CYCLE_SHOWN // 2]) + f" -> ... ({len(cycle) - CYCLE_SHOWN} more) -> " \
-        + " -> ".join(cycle[-CYCLE_SHOWN // 2:])
+        return " -> ".join(map(shown, cycle))
+    head, tail = cycle[:CYCLE_SHOWN // 2], cycle[-CYCLE_SHOWN // 2:]
+    return (" -> ".join(map(shown, head)) + f" -> ... ({len(cycle) - CYCLE_SHOWN:,} more) -> "
+            + " -> ".join(map(shown, tail)))
 
 
 def check_hierarchy(nodes, objects, ptr_nodes: str, ptr_objects: str, version: int = 2,
@@ -50,11 +53,10 @@ def check_hierarchy(nodes, objects, ptr_nodes: str, ptr_objects: str, version: i
     object_names = {}
     for i, o in enumerate(objects):
         if o is not None and o.name in by_name:
-            raise SceneError(f"{o.name!r} names both a node and an object (they share one namespace)",
+            raise SceneError(f"{quote(o.name)} names both a node and an object (they share one namespace)",
                              join(join(ptr_objects, i), "name"))
         if o is not None:
             object_names[o.name] = i
-    known = ", ".join(sorted(by_name)[:CYCLE_SHOWN]) + (", ..." if len(by_name) > CYCLE_SHOWN else "")
     items = [(n, join(ptr_nodes, i)) for i, n in enumerate(nodes) if n is not None] \
         + [(o, join(ptr_objects, i)) for i, o in enumerate(objects) if o is not None]
     ptr_of = {item.name: ptr for item, ptr in items}
@@ -62,23 +64,24 @@ def check_hierarchy(nodes, objects, ptr_nodes: str, ptr_objects: str, version: i
     def check_name(owner, name, at, what):
         if name in object_names:
             if version < 3:
-                raise SceneError(f"{what} {name!r} is a constrained object: that needs format "
+                raise SceneError(f"{what} {quote(name)} is a constrained object: that needs format "
                                  "version 3 (declare \"maxpath\": 3)", at)
         elif name not in by_name:
-            raise SceneError(f"no node or object named {name!r} (nodes: {known or 'none'})"
-                             if version >= 3 else f"no node named {name!r} (nodes: {known or 'none'})", at)
+            known = listing(sorted(by_name), limit=CYCLE_SHOWN)
+            raise SceneError(f"no node or object named {quote(name)} (nodes: {known})"
+                             if version >= 3 else f"no node named {quote(name)} (nodes: {known})", at)
 
     for item, ptr in items:
         if item.parent is not None:
             at = join(ptr, "parent")
             check_name(item.name, item.parent, at, "parent")
             if item.parent == item.name:
-                raise SceneError(f"{item.name!r} is its own parent (a cycle)", at)
+                raise SceneError(f"{quote(item.name)} is its own parent (a cycle)", at)
         for field_path, name in dependencies(item):
             at = ptr + "/" + field_path
             check_name(item.name, name, at, "target")
             if name == item.name:
-                raise SceneError(f"{item.name!r} looks at itself (3ds Max refuses that)", at)
+                raise SceneError(f"{quote(item.name)} looks at itself (3ds Max refuses that)", at)
     # cycles: along parents only (a forest), then along every dependency (section 13)
     for deps_of, what in ((lambda it: [it.parent] if it.parent else [], "the parent links form a cycle"),
                           (lambda it: ([it.parent] if it.parent else []) + [n for _, n in dependencies(it)],
@@ -124,6 +127,6 @@ def check_hierarchy(nodes, objects, ptr_nodes: str, ptr_objects: str, version: i
         for k, member in enumerate(reversed(chain)):
             depth[member] = base + 1 + k
         if depth[item.name] > max_depth:
-            raise SceneError(f"{item.name!r} is {depth[item.name]:,} levels of parents deep, over the "
+            raise SceneError(f"{quote(item.name)} is {depth[item.name]:,} levels of parents deep, over the "
                              f"limit of {max_depth:,} (raise it with --max-depth: USD and glTF tools "
                              "slow down sharply on deeper chains)", ptr + "/parent")

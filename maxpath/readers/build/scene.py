@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any, Optional
 
 from ...errors import SceneError
+from ...text import quote
 from ...model import Scene, Time, Units
 from ...timebase import Timebase
 from .fields import (BuildContext, Fields, arr, choice, guard, join, needs_v2, number, obj, string,
@@ -31,7 +32,7 @@ def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Sce
                          "a maxpath scene?", "")
     version = f.d["maxpath"]
     if isinstance(version, bool) or version not in VERSIONS:
-        raise SceneError(f"unsupported format version {version!r} (this maxpath reads versions 1, 2, "
+        raise SceneError(f"unsupported format version {quote(version)} (this maxpath reads versions 1, 2, "
                          "3 and 4)", f.at("maxpath"))
     ctx.version = int(version)
     needs_v2(f, ctx, ("nodes",))

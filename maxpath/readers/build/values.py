@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 
 from ...errors import SceneError
+from ...text import quote
 from ...model import (Anchor, Camera, ConstantCurve, Curve, FOV_TYPES, Inherit, Reference, SampledCurve,
                       SampledQuaternions, SampledVectors, VectorCurves)
 from .fields import (Fields, MAX_MAGNITUDE, arr, booleans3, choice, join, matrix3, number, positive,
@@ -115,7 +116,7 @@ PRIM_PATH = re.compile(r"(/[^/]+)+")  # the schema's pattern too
 def prim_path(v, ptr):
     text = string(v, ptr, "an absolute USD prim path")
     if not PRIM_PATH.fullmatch(text):
-        raise SceneError(f"expected an absolute USD prim path such as /World/Car, got {text!r}", ptr)
+        raise SceneError(f"expected an absolute USD prim path such as /World/Car, got {quote(text)}", ptr)
     return text
 
 
