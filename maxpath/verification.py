@@ -179,6 +179,7 @@ class SceneCheck:
     skipped: bool = False             # no object has a reference block: nothing to verify
     refused: bool = False             # a case whose export must refuse (and did, writing nothing)
     refusal: Optional[str] = None     # the exporter's reason, as the self-test recorded it
+    in_scope: Optional[bool] = None   # the self-test's "in_scope": nothing written beyond the nodes given
 
     @property
     def status(self) -> str:
@@ -188,7 +189,7 @@ class SceneCheck:
             return "error"
         if self.skipped:
             return "skipped"
-        if self.untouched is False:
+        if self.untouched is False or self.in_scope is False:
             return "fail"
         return "pass" if self.result is not None and self.result.ok else "fail"
 
@@ -258,6 +259,9 @@ class FolderVerification:
         for c in self.checks:
             if c.untouched is False:
                 lines.append(f"{c.case or c.file}: the export changed the scene (it must not)")
+            if c.in_scope is False:
+                lines.append(f"{c.case or c.file}: the export wrote a node it was not given nor a "
+                             "descendant of one (scope)")
         return lines
 
     def summary(self) -> str:
@@ -324,6 +328,8 @@ class FolderVerification:
                 out.append(f"- exporter's warning: {w}")
             if c.untouched is False:
                 out.append("- the export changed the scene")
+            if c.in_scope is False:
+                out.append("- the export wrote a node outside the nodes given and their descendants")
             if c.result is not None and not c.result.ok:
                 out += ["", "```", c.result.table().rstrip(), "```"]
             out.append("")
@@ -450,7 +456,7 @@ def verify_paths(paths: Sequence[str], pos_tol: Optional[float] = None,
             continue
         case = cases.get(os.path.normpath(path), {})
         check = SceneCheck(path, case=case.get("case"), probes=tuple(case.get("probes") or ()),
-                           untouched=case.get("scene_untouched"))
+                           untouched=case.get("scene_untouched"), in_scope=case.get("in_scope"))
         try:
             scene = load_scene(path, strict=not lenient, **({} if limits is None else {"limits": limits}))
             src: dict = dict(scene.source or {})

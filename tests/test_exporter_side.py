@@ -317,6 +317,20 @@ def test_a_refusal_shows_the_reason_the_selftest_recorded(tmp_path):
     assert "as it must be (shape mpst NURBS path (a path of mpst Box): a NURBS curve)" in line
 
 
+def test_a_case_written_beyond_its_scope_fails_saying_so(tmp_path):
+    selftest_folder.build(tmp_path / "st")
+    manifest = tmp_path / "st" / "selftest.json"
+    doc = json.loads(manifest.read_text(encoding="utf-8"))
+    doc["cases"][0]["in_scope"] = False
+    doc["cases"][1]["in_scope"] = True
+    manifest.write_text(json.dumps(doc), encoding="utf-8")
+    r = run("verify", str(tmp_path / "st"))
+    assert r.exit_code == 1
+    first, second = doc["cases"][0]["case"], doc["cases"][1]["case"]
+    assert f"{first}: the export wrote a node it was not given nor a descendant of one (scope)" in r.output
+    assert re.search(rf"{first}\s+fail", r.output) and re.search(rf"{second}\s+pass", r.output)
+
+
 def test_a_wrong_base_position_points_at_the_base_position_measurement(tmp_path):
     selftest_folder.build(tmp_path / "st", mistake=selftest_folder.wrong_base_position)
     result = verify_paths([str(tmp_path / "st")])
