@@ -389,7 +389,7 @@ def probes_of(v, where: str, file: str) -> Tuple[str, ...]:
 
 
 # a case's optional fields and the type each must have (the manifest the exporter writes)
-_CASE_FIELDS: Dict[str, type] = {"case": str, "refusal": str, "refused_as_expected": bool}
+_CASE_FIELDS: Dict[str, type] = {"case": str, "refusal": str, "refused_as_expected": bool, "in_scope": bool}
 
 
 def _check_manifest(doc: dict, path: str) -> None:

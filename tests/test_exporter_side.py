@@ -331,6 +331,16 @@ def test_a_case_written_beyond_its_scope_fails_saying_so(tmp_path):
     assert re.search(rf"{first}\s+fail", r.output) and re.search(rf"{second}\s+pass", r.output)
 
 
+def test_a_scope_flag_that_is_not_a_boolean_is_refused_at_its_place(tmp_path):
+    selftest_folder.build(tmp_path / "st")
+    manifest = tmp_path / "st" / "selftest.json"
+    doc = json.loads(manifest.read_text(encoding="utf-8"))
+    doc["cases"][2]["in_scope"] = "yes"
+    manifest.write_text(json.dumps(doc), encoding="utf-8")
+    r = run("verify", str(tmp_path / "st"))
+    assert r.exit_code == 2 and "/cases/2/in_scope" in r.output and "true or false" in r.output
+
+
 def test_a_wrong_base_position_points_at_the_base_position_measurement(tmp_path):
     selftest_folder.build(tmp_path / "st", mistake=selftest_folder.wrong_base_position)
     result = verify_paths([str(tmp_path / "st")])
