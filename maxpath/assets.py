@@ -9,27 +9,27 @@ the asset, and the format family's asset mode (``maxpath.formats.usd.over``,
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from .atomic import check_target
-from .bakedata import BakeData
-from .channels import LocalChannels
-from .convert import world_to_output
+from .bakedata import BakeData, BakedNode
 from .diagnostics import Diagnostic
 from .errors import OutputError, UsageError
-from .formats import asset_mode, check_options, family_of_mode, format_for
+from .formats import Format, asset_mode, check_options, family_of_mode, format_for
 from .matching import Matching, resolve
 from .model import Scene
 from .options import BakeOptions
-from .pipeline import BakeReport, Check, bake_camera, selected_objects
-from .reduce import reduce_node
-from .scheduler import Evaluator
+from .pipeline import BakeReport, BakeScope, Check, _Bake, bake_camera, selected_objects
+from .steps import NodeBake, NodeTracks, OutputRows, ReduceStep, hemispheres, reduce, relative
 from .tables import SceneTables
 from .timebase import Timebase
 from .text import listing, quote
 from .timeline import output_timeline
+
+if TYPE_CHECKING:
+    from .formats.protocols import Asset
 
 
 @dataclass(frozen=True)
@@ -84,15 +84,13 @@ def parent_worlds(asset, key, matched: Dict, worlds: Dict, frames: np.ndarray, f
     return np.matmul(chain, worlds[ancestor])
 
 
-def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: BakeOptions = BakeOptions(),
-                    fmt: Optional[str] = None, dry_run: bool = False, check: Check = None,
-                    given: Optional[Sequence[str]] = None):
-    """Bake ``scene`` onto the asset of ``target`` into ``output``, atomically. Returns a
-    :class:`~maxpath.pipeline.BakeReport`, or a :class:`DryRun` with ``dry_run``."""
+def _opened(scene: Scene, output: str, target: AssetTarget, options: BakeOptions, fmt: Optional[str],
+            given: Optional[Sequence[str]]) -> Tuple[Format, Asset[Any]]:
+    """The output's format and the opened asset, every option and file checked first: no output
+    lands on the scene, on the asset, or on a file the asset uses."""
     mode = asset_mode(target.mode)
-    family = family_of_mode(mode)
     format_ = format_for(output, fmt)
-    if format_.family is not family:
+    if format_.family is not family_of_mode(mode):
         raise UsageError(f"{output}: --{target.mode} writes {mode.writes}")
     check_options(format_, options, mode, given)
     written = format_.family.written_files(output, format_.name, options)
@@ -103,71 +101,98 @@ def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: Bak
     # -o never replaces a file the asset uses: its layers, references, payloads, textures, buffers
     for file in written:
         check_target(file, sorted(asset.files()), f"a file the asset {target.path} uses")
-    names = selected_objects(scene, options)
-    matching = _match(scene, names, asset, target, asset.match_field)
-    keys = [asset.key(m.target) for m in matching.matches]
+    return format_, asset
+
+
+def _scope(scene: Scene, options: BakeOptions, asset: Asset[Any], names: Sequence[str],
+           format_: Format) -> BakeScope:
+    """What the bake writes: the matched entities (each under the asset's parent, made relative
+    by :func:`_relative`), at the bake's frames, in the asset's basis and units."""
     timebase = Timebase.of(scene)  # one per bake
     timeline = output_timeline(scene, options.frames, timebase)
-    frames, out_frames, out_fps = timeline.frames, timeline.out_frames, timeline.out_fps
-    if options.frames.start_at is not None and len(out_frames):
-        asset.anchor(options.frames.start_at, float(out_frames[0]))
+    if options.frames.start_at is not None and len(timeline.out_frames):
+        asset.anchor(options.frames.start_at, float(timeline.out_frames[0]))
     basis = asset.basis(scene.units.meters_per_unit, options)
-    evaluator = Evaluator(scene, frames, SceneTables(scene, timebase))
-    nf = len(frames)
-    warnings: List[Diagnostic] = list(timeline.warnings) + list(asset.diagnostics)
-    # evaluate and convert: every matched entity's world in the asset's basis and units
-    converted: Dict[str, np.ndarray] = {}
-    bases = {n: basis.for_item(scene.entity(n).camera) for n in names}
+    layout: List[Tuple[str, str, Optional[str]]] = [(n, "object" if scene.has_object(n) else "computed", None)
+                                                    for n in names]
+    return BakeScope(timeline, list(names), layout, basis, scene.units.meters_per_unit / basis.unit_scale,
+                     SceneTables(scene, timebase), format_.family.capabilities(options).sheared_local)
 
-    def hook(members, lo, hi, r):
-        n = hi - lo
-        for j, i in enumerate(members):
-            rows = slice(j * n, (j + 1) * n)
-            name = names[i]
-            w = converted.get(name)
-            if w is None:
-                w = converted[name] = np.zeros((nf, 4, 4))
-                w[:, 3, 3] = 1.0
-            p, m = world_to_output(r.positions[rows], r.scales[rows][:, :, None] * r.rotations[rows],
-                                   bases[name])
-            w[lo:hi, :3, :3], w[lo:hi, 3, :3] = m, p
-    for found in evaluator.stream(names, hook):
+
+def _relative(asset: Asset[Any], key_of: Dict[str, Any], sc: BakeScope, made: Dict[str, NodeTracks],
+              name: str, worlds: Dict[Any, np.ndarray]) -> NodeTracks:
+    """The relative step against the asset: an entity's converted world made local to its
+    prim's parent as the result composes (``parent_worlds``); ``worlds`` gathers the matched
+    prims' worlds, ancestors first."""
+    key = key_of[name]
+    matched = {k: n for n, k in key_of.items()}
+    if why := asset.moving_ancestor(key, matched):
+        raise OutputError(f"{asset.path}: {name}: {why}")
+    world = made[name].world_rows()
+    w = np.zeros((len(world.positions), 4, 4))
+    w[:, 3, 3] = 1.0
+    w[:, :3, :3], w[:, 3, :3] = world.linear, world.positions
+    worlds[key] = w
+    pw = parent_worlds(asset, key, matched, worlds, sc.timeline.out_frames, sc.timeline.out_fps)
+    tracks = NodeTracks(len(w), may_shear=True)
+    tracks.store(0, len(w), relative(world, OutputRows(pw[:, 3, :3], linear=pw[:, :3, :3])))
+    if tracks.singular:
+        raise OutputError(f"{name}: its parent in the asset is singular (zero scale) at some "
+                          "frames: the motion cannot be written relative to it")
+    return tracks
+
+
+def _nodes(scene: Scene, sc: BakeScope, asset: Asset[Any], key_of: Dict[str, Any], options: BakeOptions,
+           warnings: List[Diagnostic], title: str) -> Dict[str, BakedNode]:
+    """The composition onto an asset: evaluate and convert (:meth:`pipeline._Bake.evaluated`,
+    every world kept), relative against the asset, ancestors first, then hemispheres and reduce
+    (a sheared local is an error where the family cannot hold one)."""
+    bake_ = _Bake(scene, sc)
+    frames = sc.timeline.frames
+    made = NodeTracks.many(len(frames), [(True, True)] * len(sc.layout))
+    for found in bake_.evaluated(sc.layout, made):
         warnings += found
-    # relative: each matched prim against its parent as the result composes, ancestors first
-    key_of = dict(zip(names, keys, strict=True))
-    matched = {key: name for name, key in key_of.items()}
-    worlds: Dict = {}
-    nodes = {}
-    for name in sorted(names, key=lambda n: _depth(asset, key_of[n])):
-        key = key_of[name]
-        if why := asset.moving_ancestor(key, matched):
-            raise OutputError(f"{asset.path}: {name}: {why}")
-        worlds[key] = converted[name]
-        pw = parent_worlds(asset, key, matched, worlds, out_frames, out_fps)
-        ch = LocalChannels(nf, keep_linear=True)
-        w = converted[name]
-        ch.local(0, nf, w[:, 3, :3], w[:, :3, :3], (pw[:, 3, :3], pw[:, :3, :3]))
-        if ch.singular:
-            raise OutputError(f"{name}: its parent in the asset is singular (zero scale) at some "
-                              "frames: the motion cannot be written relative to it")
-        kind = "object" if scene.has_object(name) else "computed"
-        node = ch.assemble(name, kind, None, bake_camera(scene.entity(name).camera, frames, timebase,
-                                                         basis.unit_scale, warnings, name))
-        if node.sheared:
-            if family.capabilities(options).sheared_local != "matrix":
+    tracks = {name: t for (name, _, _), t in zip(sc.layout, made, strict=True)}
+    kinds = {name: kind for name, kind, _ in sc.layout}
+    reducing = ReduceStep(options.reduce, sc.timeline.out_frames, sc.basis.unit_scale)
+    worlds: Dict[Any, np.ndarray] = {}
+    out = {}
+    for name in sorted(sc.names, key=lambda n: _depth(asset, key_of[n])):
+        local = _relative(asset, key_of, sc, tracks, name, worlds)
+        camera = bake_camera(scene.entity(name).camera, frames, sc.tables.timebase, sc.basis.unit_scale,
+                             warnings, name)
+        if local.sheared.any():
+            if sc.sheared_local != "matrix":
                 raise OutputError(f"{name}: its local transform under the asset's parent is sheared "
-                                  f"(a rotated, non-uniformly scaled parent): {family.title} cannot hold it")
+                                  f"(a rotated, non-uniformly scaled parent): {title} cannot hold it")
             warnings.append(Diagnostic("sheared-local", "its local transform under the asset's parent "
                                        "is sheared: written as one matrix op", name))
-        nodes[name] = reduce_node(node, out_frames, options.reduce, basis.unit_scale)
+        out[name] = reduce(hemispheres(NodeBake(name, kinds[name], None, None, local, camera)), reducing)
+    return out
+
+
+def bake_onto_asset(scene: Scene, output: str, target: AssetTarget, options: BakeOptions = BakeOptions(),
+                    fmt: Optional[str] = None, dry_run: bool = False, check: Check = None,
+                    given: Optional[Sequence[str]] = None):
+    """Bake ``scene`` onto the asset of ``target`` into ``output``, atomically: the bake's
+    steps (:mod:`maxpath.steps`) with the asset mode's writer (``Asset.write``). Returns a
+    :class:`~maxpath.pipeline.BakeReport`, or a :class:`DryRun` with ``dry_run``."""
+    format_, asset = _opened(scene, output, target, options, fmt, given)
+    names = selected_objects(scene, options)
+    matching = _match(scene, names, asset, target, asset.match_field)
+    key_of = dict(zip(names, [asset.key(m.target) for m in matching.matches], strict=True))
+    sc = _scope(scene, options, asset, names, format_)
+    warnings: List[Diagnostic] = list(sc.timeline.warnings) + list(asset.diagnostics)
+    nodes = _nodes(scene, sc, asset, key_of, options, warnings, format_.family.title)
     if check:
         check(warnings)
-    # a dry run goes as far as the bake (every check, the whole output built) and writes nothing
-    data = BakeData(out_frames, out_fps, scene.units.meters_per_unit / basis.unit_scale, basis.up.upper(),
-                    [nodes[n] for n in names], [], warnings, scene.file, scene_frames=frames,
+    t = sc.timeline
+    data = BakeData(t.out_frames, t.out_fps, sc.meters_per_unit, sc.basis.up.upper(),
+                    [nodes[n] for n in names], [], warnings, scene.file, scene_frames=t.frames,
                     scene_fps=scene.time.fps)
+    # a dry run goes as far as the bake (every check, the whole output built) and writes nothing
     changes = asset.write([key_of[n] for n in names], data, output, format_.name, options, dry_run)
     if dry_run:
         return DryRun(matching.describe(), changes)
-    return BakeReport(output, format_.name, sum(scene.has_object(n) for n in names), len(frames), warnings,
+    return BakeReport(output, format_.name, sum(scene.has_object(n) for n in names), len(t.frames), warnings,
                       sum(not scene.has_object(n) for n in names))

@@ -9,7 +9,7 @@ converted to the output's basis and units, with quaternion hemispheres fixed.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterator, List, Optional
+from typing import Any, Dict, Iterator, List, Optional
 
 import numpy as np
 
@@ -73,7 +73,7 @@ class BakedPath:
     animated: bool
 
 
-def scene_record(frames: Optional[np.ndarray], fps: Optional[float]) -> Optional[dict]:
+def scene_record(frames: Optional[np.ndarray], fps: Optional[float]) -> Optional[Dict[str, Any]]:
     """Which scene frames the written samples are (``--fps`` and ``--start-at`` renumber them):
     {"first", "step", "fps"}, so that readers (``diff``) compare the same instants of the same
     motion whatever the file's own numbering."""

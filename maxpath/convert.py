@@ -12,6 +12,7 @@ is written once. World transforms are kept as a translation (F, 3) and a 3x3 lin
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Tuple
 
 import numpy as np
 
@@ -39,7 +40,7 @@ class OutputBasis:
         """Cameras never have their local axes converted (semantics.md section 11)."""
         return OutputBasis(self.up, False, self.unit_scale)
 
-    def for_item(self, camera) -> "OutputBasis":
+    def for_item(self, camera: Any) -> "OutputBasis":
         """The basis of a node or object: the camera's rule when it has a camera."""
         return self.for_camera() if camera is not None else self
 
@@ -59,8 +60,10 @@ def _c_t_times(m: np.ndarray) -> np.ndarray:
     return out
 
 
-def world_to_output(positions: np.ndarray, linear: np.ndarray, basis: OutputBasis):
-    """(positions, linear) of world transforms in the output basis and units."""
+def world_to_output(positions: np.ndarray, linear: np.ndarray,
+                    basis: OutputBasis) -> Tuple[np.ndarray, np.ndarray]:
+    """(positions (..., 3), linear (..., 3, 3)) of world transforms in the output basis and
+    units."""
     if basis.up == "y":
         positions = _times_c(positions)
         linear = _times_c(linear)
@@ -94,7 +97,8 @@ def scale_to_output(scale: np.ndarray, basis: OutputBasis) -> np.ndarray:
     return scale
 
 
-def output_to_world(positions: np.ndarray, linear: np.ndarray, basis: OutputBasis):
+def output_to_world(positions: np.ndarray, linear: np.ndarray,
+                    basis: OutputBasis) -> Tuple[np.ndarray, np.ndarray]:
     """The inverse of ``world_to_output``: baked files read back into 3ds Max's basis."""
     if basis.unit_scale != 1.0:
         positions = positions / basis.unit_scale
@@ -107,12 +111,13 @@ def output_to_world(positions: np.ndarray, linear: np.ndarray, basis: OutputBasi
     return positions, linear
 
 
-def relative_to(positions, linear, parent_positions, parent_linear):
+def relative_to(positions: np.ndarray, linear: np.ndarray, parent_positions: np.ndarray,
+                parent_linear: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Local transforms ``L = W W_parent^-1`` (semantics.md section 10), row vectors.
 
     With ``W = [A | p]`` and ``W_parent = [B | q]``: ``L = [A B^-1 | (p - q) B^-1]``. Returns
-    (positions, linear, singular) where ``singular`` marks frames whose parent cannot be
-    inverted (its 3x3 determinant is ~0 against its row lengths).
+    (positions (..., 3), linear (..., 3, 3), singular (...) bool) where ``singular`` marks
+    frames whose parent cannot be inverted (its 3x3 determinant is ~0 against its row lengths).
     """
     det = np.linalg.det(parent_linear)
     size = np.prod(np.linalg.norm(parent_linear, axis=-1), axis=-1)

@@ -1,43 +1,44 @@
-"""The bake pipeline, one named step each:
+"""The bake, composed of its steps in one place:
 
-    load -> scope -> evaluate -> convert -> relative -> hemispheres -> reduce -> adapt -> write
+    load -> scope -> evaluate -> convert -> relative -> adapt -> hemispheres -> reduce -> write
 
 - :func:`scope`: what a bake writes, decided before any work: the frames (``timeline``), the
-  objects and the nodes around them in output order (``output_layout``), the output basis.
-- :func:`bake_nodes`: *evaluate* (:class:`~maxpath.scheduler.Evaluator`), then per node
-  *convert* and *relative* (:class:`~maxpath.channels.LocalChannels`), *hemispheres*
-  (``LocalChannels.assemble``) and *reduce* (:func:`~maxpath.reduce.reduce_node`), node by node
-  in output order, so that a streaming writer authors while the rest is evaluated.
-- :func:`adapt`: what the format declared it cannot hold (a sheared local in glTF, an animated
-  field of view), handled the same way for every format that declares it.
-- *write*: the format's writer, chosen from the registry (:mod:`maxpath.formats`) by extension.
-
-The asset modes (:mod:`maxpath.assets`) run the same steps with the user's asset as the parent.
+  objects and the nodes around them in output order (``output_layout``), the output basis, what
+  the output's family can hold.
+- :func:`bake_nodes` runs the steps of :mod:`maxpath.steps`: *evaluate*
+  (:class:`~maxpath.scheduler.Evaluator`) makes world rows chunk by chunk, *convert* and
+  *relative* run on each chunk as it comes (a crowd's rows at once), then *adapt*,
+  *hemispheres* and *reduce* on each node in output order, so that a streaming writer authors
+  while the rest is evaluated.
+- *write*: the family's writer (``Provides.writer``), or its chunk writer for a long bake
+  (:func:`_bake_in_chunks`); the asset modes (:mod:`maxpath.assets`) run the same
+  composition with the asset mode's writer.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Callable, Iterator, List, Optional, Sequence, Tuple, Union
+from functools import partial
+from typing import Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from .atomic import check_target
 from .bakedata import BakeData, BakedCamera, BakedNode
 from .camera import lens
-from .channels import LocalChannels, convert_rigid, relative_locals
 from .controllers import Rows
 from .convert import OutputBasis, world_to_output
 from .diagnostics import Diagnostic
 from .errors import OutputError
 from .formats import Format, check_options, format_for
 from .formats.base import ChunksDisagree
-from .hierarchy import sheared_samples_text
-from .text import quote
 from .model import Camera, Node, Scene, SceneObject
 from .options import BakeOptions
 from .paths import prepare_paths
-from .reduce import reduce_node
+from .entity_groups import ChunkResult
+from .hierarchy import sheared_samples_text
 from .scheduler import DEFAULT_CHUNK, Evaluator
+from .steps import (AdaptOptions, ConvertOptions, NodeBake, NodeTracks, OutputRows, ReduceStep, WorldRows,
+                    adapt, convert, hemispheres, reduce, relative)
 from .tables import SceneTables
 from .timebase import Timebase
 from .timeline import Timeline, output_timeline
@@ -106,6 +107,7 @@ class BakeScope:
     basis: OutputBasis
     meters_per_unit: float                # of the output's coordinates
     tables: SceneTables                   # the scene's shared tables (one timebase per bake)
+    sheared_local: str = "matrix"         # what the output does with a sheared local (adapt)
 
     @property
     def samples(self) -> int:
@@ -117,7 +119,7 @@ def scope(scene: Scene, options: BakeOptions, fmt: Format) -> BakeScope:
     basis, mpu = fmt.family.basis(options.for_format(fmt.family.options), scene.units.meters_per_unit)
     names = selected_objects(scene, options)
     return BakeScope(output_timeline(scene, options.frames, timebase), names, output_layout(scene, names),
-                     basis, mpu, SceneTables(scene, timebase))
+                     basis, mpu, SceneTables(scene, timebase), fmt.family.capabilities(options).sheared_local)
 
 
 # --- evaluate -> convert -> relative -> hemispheres -> reduce --------------------------------
@@ -143,8 +145,8 @@ def bake_camera(camera: Optional[Camera], frames: np.ndarray, tb: Timebase,
 
 
 class _Bake:
-    """One bake's evaluation and conversion state: the evaluator (each entity once), the frames,
-    the basis; the steps below use it."""
+    """One bake's evaluation state: the evaluator (each entity once: the worlds others depend on
+    are kept for the whole bake), the frames, the basis; the composition below uses it."""
 
     def __init__(self, scene: Scene, sc: BakeScope, workers: Optional[int] = None,
                  chunk: int = DEFAULT_CHUNK):
@@ -156,15 +158,16 @@ class _Bake:
     def rows(self, lo: int, hi: int) -> Rows:
         return Rows(np.zeros(hi - lo, dtype=np.intp), self.ticks[lo:hi], np.arange(lo, hi))
 
-    def converted(self, name: Optional[str], lo: int, hi: int):
-        """Convert: the world of ``name`` (a parent) at frames lo..hi in the output basis."""
-        if name is None:
-            return None
-        m = self.evaluator.at(name, self.rows(lo, hi))
-        basis = self.scope.basis.for_item(self.scene.entity(name).camera)
-        return world_to_output(m[:, 3], m[:, :3], basis)
+    def basis_of(self, name: str) -> OutputBasis:
+        """The output basis of a node or object (a camera's local axes are never turned)."""
+        return self.scope.basis.for_item(self.scene.entity(name).camera)
 
-    def converted_many(self, parents: Sequence[str], lo: int, hi: int):
+    def parent_rows(self, name: str, lo: int, hi: int) -> OutputRows:
+        """Convert: the world of ``name`` (a parent) at frames lo..hi in the output basis."""
+        m = self.evaluator.at(name, self.rows(lo, hi))
+        return convert(WorldRows.of_matrices(m), ConvertOptions(self.basis_of(name)))
+
+    def parents_rows(self, parents: Sequence[str], lo: int, hi: int) -> OutputRows:
         """Convert: the worlds of ``parents[j]`` at frames lo..hi, rows j-major, in the output
         basis (one gather for a crowd's parents)."""
         n = hi - lo
@@ -177,75 +180,53 @@ class _Bake:
         if any(cams):  # a camera parent's local axes are not converted (section 11)
             sel = np.repeat(np.array(cams), n)
             p[sel], lin[sel] = world_to_output(m[sel, 3], m[sel, :3], self.scope.basis.for_camera())
-        return p, lin
+        return OutputRows(p, linear=lin)
 
-    def node_world(self, ch: LocalChannels, name: str, parent: Optional[str]) -> None:
+    def given_world(self, tracks: NodeTracks, name: str, parent: Optional[str]) -> None:
         """Evaluate (a version 2 node's given world), convert and relative, chunk by chunk."""
-        nb = self.scope.basis.for_item(self.scene.node(name).camera)
+        options = ConvertOptions(self.basis_of(name))
         for lo in range(0, len(self.frames), self.chunk):
             hi = min(lo + self.chunk, len(self.frames))
-            m = self.evaluator.at(name, self.rows(lo, hi))
-            ch.world(lo, hi, m[:, 3], m[:, :3], nb, self.converted(parent, lo, hi))
+            world = convert(WorldRows.of_matrices(self.evaluator.at(name, self.rows(lo, hi))), options)
+            parent_world = None if parent is None else self.parent_rows(parent, lo, hi)
+            tracks.store(lo, hi, relative(world, parent_world), world)
 
-    def objects(self, part, channels) -> List[Sequence[Diagnostic]]:
-        """Evaluate the objects and computed nodes of ``part`` (output layout entries),
-        converting their rows into ``channels`` as they come: a top-level crowd at once, factor
-        by factor."""
+    def evaluated(self, part: Sequence[Tuple[str, str, Optional[str]]],
+                  tracks: Sequence[NodeTracks]) -> List[Sequence[Diagnostic]]:
+        """Evaluate the objects and computed nodes of ``part`` (output layout entries), running
+        convert and relative on each chunk of rows as the evaluation makes it (on the
+        evaluation's threads), into ``tracks``; return each entry's warnings."""
         objects = [k for k, (_, kind, _) in enumerate(part) if kind in ("object", "computed")]
         if not objects:
             return []
-        basis = self.scope.basis
-        bases = {k: basis.for_item(self.scene.entity(part[k][0]).camera) for k in objects}
+        bases = {k: self.basis_of(part[k][0]) for k in objects}
 
-        def hook(members, lo, hi, r):
-            n = hi - lo
-            ks = [objects[m] for m in members]
-            shared = {id(bases[k]) for k in ks}
-            if len(ks) > 1 and len(shared) == 1 and r.rigid and all(part[k][2] is None for k in ks):
-                # a crowd at the top level: the whole batch converted at once
-                t, q, sc = convert_rigid(r.positions, r.rotations, r.scales, bases[ks[0]])
-                for j, k in enumerate(ks):
-                    rows = slice(j * n, (j + 1) * n)
-                    channels[k].store(lo, hi, t[rows], q[rows], sc[rows])
-                return
-            if len(ks) > 1 and len(shared) == 1 and all(part[k][2] is not None for k in ks):
-                # a crowd under parents (a crowd's wheels): converted and made relative at once
-                p, m = world_to_output(r.positions, r.scales[:, :, None] * r.rotations, bases[ks[0]])
-                pp, pm = self.converted_many([part[k][2] for k in ks], lo, hi)
-                lp, q, sc, sheared, lm, singular = relative_locals(p, m, pp, pm)
-                for j, k in enumerate(ks):
-                    rows = slice(j * n, (j + 1) * n)
-                    channels[k].store_local(lo, hi, lp[rows], q[rows], sc[rows], sheared[rows], lm[rows],
-                                            bool(singular[rows].any()))
-                return
-            for j, k in enumerate(ks):
-                rows = slice(j * n, (j + 1) * n)
-                pos, rot, sc = r.positions[rows], r.rotations[rows], r.scales[rows]
-                parent = part[k][2]
-                if parent is None and r.rigid:  # R_local * R has unit rows: factor by factor
-                    channels[k].rigid(lo, hi, pos, rot, sc, bases[k])
-                else:
-                    channels[k].world(lo, hi, pos, sc[:, :, None] * rot, bases[k],
-                                      self.converted(parent, lo, hi))
-        found = self.evaluator.stream([part[k][0] for k in objects], hook)
+        def steps(members: Sequence[int], lo: int, hi: int, r: ChunkResult) -> None:
+            n, ks = hi - lo, [objects[m] for m in members]
+            parents = [part[k][2] for k in ks]
+            together = len({id(bases[k]) for k in ks}) == 1 and len({p is None for p in parents}) == 1
+            # a batch whose members share their basis and parent-ness (a crowd, a crowd's wheels)
+            # runs the steps on all its rows at once; others member by member
+            if together:
+                groups = [(ks, parents, slice(None))]
+            else:
+                groups = [([k], [parents[j]], slice(j * n, (j + 1) * n)) for j, k in enumerate(ks)]
+            for group, names, rows in groups:
+                # a top-level node's rigid world is its local, converted factor by factor (exact),
+                # unless its tracks keep the world (an asset mode makes it relative later)
+                factored = names[0] is None and tracks[group[0]].world is None
+                world = convert(WorldRows(r.positions[rows], r.rotations[rows], r.scales[rows], r.rigid),
+                                ConvertOptions(bases[group[0]], factored))
+                parent = (None if names[0] is None else self.parent_rows(names[0], lo, hi) if len(group) == 1
+                          else self.parents_rows(names, lo, hi))  # type: ignore[arg-type]
+                local = relative(world, parent)
+                for j, k in enumerate(group):
+                    tracks[k].store(lo, hi, local, world, slice(j * n, (j + 1) * n))
+        found = self.evaluator.stream([part[k][0] for k in objects], steps)
         out: List[Sequence[Diagnostic]] = [()] * len(part)
         for k, w in zip(objects, found, strict=True):
             out[k] = w
         return out
-
-    def top_level(self, name: str, kind: str, camera: Optional[BakedCamera]) -> BakedNode:
-        """A node baked with its converted world transform, under World (the fallback for a
-        singular parent, and for a sheared local in formats that cannot hold one)."""
-        ch = LocalChannels(len(self.frames), keep_linear=True)
-        if kind in ("object", "computed"):
-            nb = self.scope.basis.for_item(self.scene.entity(name).camera)
-
-            def hook(members, lo, hi, r):
-                ch.world(lo, hi, r.positions, r.scales[:, :, None] * r.rotations, nb)
-            self.evaluator.stream([name], hook)
-        else:
-            self.node_world(ch, name, None)
-        return ch.assemble(name, kind, None, camera)
 
 
 # objects evaluated per step of bake_nodes: about this many samples, so that a streamed bake
@@ -257,70 +238,58 @@ STEP_SAMPLES = 1 << 17
 WHOLE_STEP_SAMPLES = 1 << 21
 
 
+def _parts(layout_size: int, nf: int, step_samples: int) -> List[Tuple[int, int]]:
+    """The layout cut into parts of about ``step_samples`` samples; the first is small, so that
+    a writer consuming the nodes starts early."""
+    step = max(1, step_samples // max(nf, 1))
+    bounds = [0, min(layout_size, max(1, step // 8 if step_samples <= STEP_SAMPLES else step))]
+    while bounds[-1] < layout_size:
+        bounds.append(min(layout_size, bounds[-1] + step))
+    return list(zip(bounds[:-1], bounds[1:], strict=True))
+
+
+def _made(bake_: _Bake, part: Sequence[Tuple[str, str, Optional[str]]],
+          index: Dict[str, int]) -> Iterator[NodeBake]:
+    """Evaluate, convert and relative for one part of the layout: its nodes, in order, with
+    their tracks and warnings (a version 2 node's given world is read here too)."""
+    sc, nf = bake_.scope, len(bake_.frames)
+    tracks = NodeTracks.many(nf, [(parent is not None or kind == "node", parent is not None)
+                                  for _, kind, parent in part])
+    warnings = [list(w) for w in bake_.evaluated(part, tracks)] or [[] for _ in part]
+    for k, (name, kind, parent) in enumerate(part):
+        if kind == "node":
+            sheared = sc.tables.node_world(name).sheared_samples
+            if sheared:
+                warnings[k].append(Diagnostic("sheared-samples", sheared_samples_text(sheared), name))
+            bake_.given_world(tracks[k], name, parent)
+    for k, (name, kind, parent) in enumerate(part):
+        camera = bake_camera(bake_.scene.entity(name).camera, bake_.frames, sc.tables.timebase,
+                             sc.basis.unit_scale, warnings[k], name)
+        made = tracks[k]
+        tracks[k] = None  # type: ignore[call-overload]  # the node holds what it needs
+        yield NodeBake(name, kind, None if parent is None else index[parent], parent, made, camera,
+                       warnings[k], None if parent is None else partial(bake_.parent_rows, parent, 0, nf))
+
+
 def bake_nodes(scene: Scene, sc: BakeScope, options: BakeOptions, progress: Progress = None,
-               workers: Optional[int] = None, chunk: int = DEFAULT_CHUNK,
                state: Optional[_Bake] = None,
                step_samples: int = STEP_SAMPLES) -> Iterator[Tuple[BakedNode, List[Diagnostic]]]:
     """(baked node, its warnings) for every prim of the layout, in order (parents first), made
-    step by step: evaluate, convert, relative, hemispheres, reduce."""
-    bake_ = state or _Bake(scene, sc, workers, chunk)
-    layout, frames, basis = sc.layout, sc.timeline.frames, sc.basis
-    index = {name: i for i, (name, _, _) in enumerate(layout)}
-    nf = len(frames)
-    step = max(1, step_samples // max(nf, 1))
-    # the first step is small, so that a writer consuming the nodes starts early
-    bounds = [0, min(len(layout), max(1, step // 8 if step_samples <= STEP_SAMPLES else step))]
-    while bounds[-1] < len(layout):
-        bounds.append(min(len(layout), bounds[-1] + step))
+    part by part: the steps evaluate, convert and relative run on each chunk of rows as the
+    evaluation makes them, then adapt, hemispheres and reduce on each node in output order."""
+    bake_ = state or _Bake(scene, sc)
+    index = {name: i for i, (name, _, _) in enumerate(sc.layout)}
+    adapting = AdaptOptions(sc.sheared_local)
+    reducing = ReduceStep(options.reduce, sc.timeline.out_frames, sc.basis.unit_scale)
     done = 0
-    for s, e in zip(bounds[:-1], bounds[1:], strict=True):
-        part = layout[s:e]
-        made = LocalChannels.many(nf, [parent is not None or kind == "node" for _, kind, parent in part])
-        warnings = [list(w) for w in bake_.objects(part, made)] or [[] for _ in part]
-        channels: List[Optional[LocalChannels]] = list(made)
-        del made
-        for k, (name, kind, parent) in enumerate(part):
-            if kind == "node":
-                sheared = sc.tables.node_world(name).sheared_samples
-                if sheared:
-                    warnings[k].append(Diagnostic("sheared-samples", sheared_samples_text(sheared), name))
-                bake_.node_world(channels[k], name, parent)  # type: ignore[arg-type]
-        for k, (name, kind, parent) in enumerate(part):
-            ch = channels[k]
-            assert ch is not None
-            channels[k] = None  # the node below holds what it needs
-            w = warnings[k]
-            cam = bake_camera(scene.entity(name).camera, frames, sc.tables.timebase, basis.unit_scale,
-                              w, name)
-            node = ch.assemble(name, kind, None if parent is None else index[parent], cam)
-            if ch.singular:
-                w.append(Diagnostic("singular-parent", f"its parent {quote(parent)} is singular (zero "
-                                    "scale) at some frames: written at the top level with its world "
-                                    "transform", name))
-                node = bake_.top_level(name, kind, cam)
-            if node.sheared:
-                w.append(Diagnostic("sheared-local", "its local transform is sheared (a rotated, "
-                                    "non-uniformly scaled parent): USD writes one matrix op, glTF "
-                                    "places it at the top level", name))
-            node = reduce_node(node, sc.timeline.out_frames, options.reduce, basis.unit_scale)
+    for s, e in _parts(len(sc.layout), len(sc.timeline.frames), step_samples):
+        for made in _made(bake_, sc.layout[s:e], index):
+            node = adapt(made, adapting)
+            baked = reduce(hemispheres(node), reducing)
             done += 1
             if progress:
-                progress("evaluating", done, len(layout))
-            yield node, w
-
-
-# --- adapt: what the format cannot hold ---------------------------------------------------------
-
-def adapt(data: BakeData, fmt: Format, state: _Bake, options: BakeOptions) -> None:
-    """Apply the format's declared limits (:class:`~maxpath.formats.base.Family`): a sheared
-    local moves to the top level with its world transform (semantics 10; its children keep
-    their locals relative to it), an animated field of view is written at its first value."""
-    if fmt.family.capabilities(options).sheared_local == "top-level":
-        for i, node in enumerate(data.nodes):
-            if node.sheared and node.parent is not None:
-                moved = state.top_level(node.name, node.kind, node.camera)
-                moved.matrices = None
-                data.nodes[i] = reduce_node(moved, data.frames, options.reduce, state.scope.basis.unit_scale)
+                progress("evaluating", done, len(sc.layout))
+            yield baked, node.warnings
 
 
 # --- the whole bake ----------------------------------------------------------------------------
@@ -341,12 +310,10 @@ def prepare(scene: Scene, options: BakeOptions, fmt: Format, progress: Progress 
     there)."""
     sc = sc or scope(scene, options, fmt)
     data = _data(scene, options, sc)
-    state = _Bake(scene, sc, workers)
-    for node, warnings in bake_nodes(scene, sc, options, progress, state=state,
+    for node, warnings in bake_nodes(scene, sc, options, progress, _Bake(scene, sc, workers),
                                      step_samples=WHOLE_STEP_SAMPLES):
         data.nodes.append(node)
         data.warnings += warnings
-    adapt(data, fmt, state, options)
     return data
 
 
@@ -354,14 +321,13 @@ def prepare_streamed(scene: Scene, options: BakeOptions, fmt: Format, progress: 
                      check: Check = None, sc: Optional[BakeScope] = None) -> BakeData:
     """``prepare`` with the nodes still to come: a worker process evaluates them while the
     writer authors the ones it has. The warnings are complete, and ``check`` has seen them, when
-    the writer has read the last node (before it saves). For formats that stream and need no
-    adaptation."""
+    the writer has read the last node (before it saves). For formats that stream."""
     sc = sc or scope(scene, options, fmt)
     data = _data(scene, options, sc)
     total = len(sc.layout)
 
     def produce():  # in the worker: one thread, the other core authors
-        return bake_nodes(scene, sc, options, None, workers=1)
+        return bake_nodes(scene, sc, options, None, _Bake(scene, sc, workers=1))
 
     def nodes():
         for done, (node, warnings) in enumerate(made_in_worker(produce), 1):

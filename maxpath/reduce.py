@@ -7,30 +7,37 @@ Every original sample is thus within tolerance of the reduced curve as a player 
 """
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from .rotations import slerp
 
 
-def _lerp_error(t, v, i, j):
+def _lerp_error(t: np.ndarray, v: np.ndarray, i: int, j: int) -> np.ndarray:
     f = ((t[i + 1:j] - t[i]) / (t[j] - t[i]))[:, None]
     approx = (1.0 - f) * v[i] + f * v[j]
-    return np.linalg.norm(v[i + 1:j] - approx, axis=1)
+    out: np.ndarray = np.linalg.norm(v[i + 1:j] - approx, axis=1)
+    return out
 
 
-def _slerp_error_deg(t, q, i, j):
+def _slerp_error_deg(t: np.ndarray, q: np.ndarray, i: int, j: int) -> np.ndarray:
     f = (t[i + 1:j] - t[i]) / (t[j] - t[i])
     approx = slerp(np.broadcast_to(q[i], (j - i - 1, 4)), np.broadcast_to(q[j], (j - i - 1, 4)), f)
     d = np.clip(np.abs(np.einsum("ij,ij->i", approx, q[i + 1:j])), 0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(d))
+    out: np.ndarray = np.degrees(2.0 * np.arccos(d))
+    return out
 
 
 def reduce_keys(times: np.ndarray, values: np.ndarray, tolerance: float, kind: str) -> np.ndarray:
-    """Indices of the samples to keep (sorted; always the first and the last)."""
+    """Indices (K,) of the samples to keep (sorted; always the first and the last) of ``values``
+    (F, 3) positions ("lerp", ``tolerance`` in their units) or (F, 4) quaternions ("slerp",
+    ``tolerance`` in degrees) at ``times`` (F,)."""
     n = len(times)
     if n <= 2 or tolerance <= 0:
         return np.arange(n)
-    err = _lerp_error if kind == "lerp" else _slerp_error_deg
+    err: Callable[[np.ndarray, np.ndarray, int, int], np.ndarray] = (
+        _lerp_error if kind == "lerp" else _slerp_error_deg)
     keep = np.zeros(n, dtype=bool)
     keep[0] = keep[-1] = True
     stack = [(0, n - 1)]
@@ -46,15 +53,3 @@ def reduce_keys(times: np.ndarray, values: np.ndarray, tolerance: float, kind: s
             stack.append((i, m))
             stack.append((m, j))
     return np.flatnonzero(keep)
-
-
-def reduce_node(node, frames: np.ndarray, options, unit_scale: float):
-    """The reduce step on one baked node (``options``: :class:`~maxpath.options.ReduceOptions`):
-    the sample indices its translation and rotation channels keep, at ``frames`` (the written
-    frame numbers). Scale channels follow the translation's keys. A constant node is left as
-    it is (its values are written once)."""
-    if not options.enabled or node.constant:
-        return node
-    node.pos_keys = reduce_keys(frames, node.translations, options.position_tolerance * unit_scale, "lerp")
-    node.rot_keys = reduce_keys(frames, node.quaternions, options.rotation_tolerance_deg, "slerp")
-    return node

@@ -145,9 +145,10 @@ def test_unregistering_leaves_the_package_families_as_they_were(toy):
     formats.register(TOY)  # for the fixture's own unregister
 
 
-def test_outside_formats_only_batch_prune_names_a_family_module():
-    """docs/architecture.md: the modules outside formats/ ask the family, never its name (batch
-    --prune removes USD's value clips folder with its layer)."""
+def test_outside_formats_only_batch_prune_and_view_name_a_family_module():
+    """docs/architecture.md: the modules outside formats/ ask the family, never its name, but
+    for batch --prune (USD's value clips folder goes with its layer) and maxpath view (a page
+    that embeds the .glb the glTF family writes)."""
     import ast
     pkg = os.path.join(ROOT, "maxpath")
     named = []
@@ -162,7 +163,11 @@ def test_outside_formats_only_batch_prune_names_a_family_module():
                 if isinstance(node, ast.ImportFrom) and node.module and (
                         node.module.startswith(("formats.", "maxpath.formats."))
                         or ".formats." in node.module) \
-                        and not node.module.endswith("formats.base"):
+                        and not node.module.endswith(("formats.base", "formats.protocols")):
                     named.append((os.path.relpath(path, ROOT), node.module, [a.name for a in node.names]))
-    assert named == [(os.path.join("maxpath", "batch.py"), "formats.usd",
-                      ["clips_folder", "is_clips_folder"])]
+    view = os.path.join("maxpath", "view", "page.py")  # maxpath view embeds the glTF family's .glb
+    assert sorted(named) == sorted([
+        (os.path.join("maxpath", "batch.py"), "formats.usd", ["clips_folder", "is_clips_folder"]),
+        (view, "formats.gltf.write", ["to_bytes"]),
+        (view, "formats.gltf.container", ["glb_parts", "load", "read_regular"]),
+        (view, "formats.gltf.onto", ["_merge_into_bin"])])

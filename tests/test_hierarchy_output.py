@@ -327,7 +327,7 @@ def test_eval_json_prints_world_matrices_of_objects_under_parents():
 
 
 def test_a_scale_within_noise_of_one_is_one_even_where_another_axis_is_animated():
-    from maxpath.channels import _settled
+    from maxpath.steps import _settled
     s = np.array([[1.0, 0.9999999999999999, 2.0], [1.0000000000000002, 1.0, 3.0]])
     np.testing.assert_array_equal(_settled(s), [[1.0, 1.0, 2.0], [1.0, 1.0, 3.0]])
     np.testing.assert_array_equal(_settled(np.array([[1.0, 0.9999999999999999, 1.0]] * 3)), [1.0, 1.0, 1.0])
