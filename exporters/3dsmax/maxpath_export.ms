@@ -71,6 +71,7 @@ struct MaxpathExporter
     objectNodes = #(),      -- the nodes written as objects, in order, and the plan of each
     objectPlans = #(),
     plainNodes = #(),       -- the nodes written as nodes, in order, and how: #world | #local | #lookat
+    written = undefined,    -- Dictionary: a written node's handle -> #object | #plain (hashed lookups)
     plainKinds = #(),
     roots = #(),            -- the nodes the user gave: descendants are walked from these only
     cacheNodes = #(),       -- world transforms per frame of the last two nodes read (one object
@@ -825,10 +826,17 @@ struct MaxpathExporter
 
     -- --- look-ats -------------------------------------------------------------------------------
 
+    -- how a node is written: #object, #plain, or undefined (not written)
+    fn writtenAs n = (
+        local h = n.inode.handle
+        if hasDictValue written h then getDictValue written h else undefined
+    ),
+
     fn addPlain n kind = (
-        if findItem objectNodes n > 0 or findItem plainNodes n > 0 then return ok
+        if (writtenAs n) != undefined then return ok
         append plainNodes n
         append plainKinds kind
+        putDictValue written n.inode.handle #plain
     ),
 
     fn requireNode n = (
@@ -1143,7 +1151,7 @@ struct MaxpathExporter
         gathering = label
         format "  {\"name\": %" (jsonStr label) to:out
         if obj.parent != undefined then (
-            raiseVersion (if findItem objectNodes obj.parent > 0 then 3 else 2)
+            raiseVersion (if (writtenAs obj.parent) == #object then 3 else 2)
             format ", \"parent\": %" (jsonStr (nodeName obj.parent)) to:out
             if not (inheritsAll obj) then (
                 raiseVersion 3
@@ -1186,7 +1194,7 @@ struct MaxpathExporter
         format "  {\"name\": %" (jsonStr (nodeName n)) to:out
         -- a node whose world is given names its parent only when the parent is written too
         local p = n.parent
-        if p != undefined and (kind != #world or findItem objectNodes p > 0 or findItem plainNodes p > 0) then
+        if p != undefined and (kind != #world or (writtenAs p) != undefined) then
             format ", \"parent\": %" (jsonStr (nodeName p)) to:out
         case kind of (
             #local: (
@@ -1243,7 +1251,12 @@ struct MaxpathExporter
         (classOf c == LookAt_Constraint or classOf c == Rotation_List) and (positionController n) != undefined
     ),
 
-    fn addObject n = (if findItem objectNodes n == 0 and findItem plainNodes n == 0 then append objectNodes n),
+    fn addObject n = (
+        if (writtenAs n) == undefined then (
+            append objectNodes n
+            putDictValue written n.inode.handle #object
+        )
+    ),
 
     -- the parent chain: objects where they hold a Path Constraint (they must be computed), nodes
     -- with their world transforms otherwise (a frozen rig root's lists are not evaluated)
@@ -1272,10 +1285,11 @@ struct MaxpathExporter
         plainNodes = #()
         plainKinds = #()
         roots = #()
-        local seen = #()
+        written = Dictionary #integer
+        local seen = Dictionary #integer
         -- each node once, however often it is given
-        for obj in objs where isValidNode obj and findItem seen obj == 0 do (
-            append seen obj
+        for obj in objs where isValidNode obj and not (hasDictValue seen obj.inode.handle) do (
+            putDictValue seen obj.inode.handle true
             if isObject obj then (addObject obj; append roots obj)
             else if legacyLookAt obj then (addPlain obj #lookat; append roots obj)
             else note ((nodeName obj) + ": no Path Constraint, Position_List or Look-At: not exported")
@@ -1283,7 +1297,7 @@ struct MaxpathExporter
         if objectNodes.count == 0 then throw "no object to export has a Path Constraint with a path"
         local i = 1
         while i <= objectNodes.count do (addAncestors objectNodes[i]; i += 1)
-        for n in (for r in roots where findItem plainNodes r > 0 collect r) do addAncestors n
+        for n in (for r in roots where (writtenAs r) == #plain collect r) do addAncestors n
         if withDescendants then for r in roots do addDescendants r
         -- each object's plan; an object whose constants its anchors cannot determine, or whose
         -- controllers the format does not hold, is written as a node with its world transform
@@ -1297,6 +1311,7 @@ struct MaxpathExporter
                 note ((nodeName obj) + ": " + plan[2] + ": its world transform is sampled per frame")
                 append plainNodes obj
                 append plainKinds #world
+                putDictValue written obj.inode.handle #plain
             ) else (
                 append kept obj
                 append objectPlans plan
