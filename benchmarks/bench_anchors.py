@@ -3,8 +3,9 @@ crowd with the constants given.
 
 Each object of ``scene("follow_bank")`` gets Relative on with its own offset and a look-at with
 Keep Initial Offset on; the version 4 file writes both as "anchor" with one anchor at frame 0
-(the object's world there, printed to 9 significant digits as the exporter does). The figure is
-the ratio of the two loads (the solve's whole cost), best of ``--repeat``.
+(the object's world there, printed to 9 significant digits as the exporter does). The figures
+are the ratio of the two loads, best of ``--repeat``, and the solve's own share: the same
+version 4 file with the constants given beside its anchors (read, not solved) against it.
 
     python benchmarks/bench_anchors.py --objects 10000
 """
@@ -42,32 +43,34 @@ def trees(objects: int, frames: int):
         o["anchors"] = [{"time": 0, "transform": [[float(f"{x:.9g}") for x in row] for row in m]}]
         o["path_constraint"]["relative_offset"] = "anchor"
         o["look_at"]["relative_offset"] = "anchor"
-    return given, anchored
-
-
-def best_load(path: str, repeat: int) -> float:
-    from maxpath.readers import load_scene
-    best = math.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        load_scene(path)
-        best = min(best, time.perf_counter() - t0)
-    return best
+    recorded = json.loads(json.dumps(anchored))  # the anchors read, the constants given: no solve
+    for o, g in zip(recorded["objects"], given["objects"], strict=True):
+        o["path_constraint"]["relative_offset"] = g["path_constraint"]["relative_offset"]
+        o["look_at"]["relative_offset"] = g["look_at"]["relative_offset"]
+    return given, recorded, anchored
 
 
 def main():
-    ap = arguments(__doc__, objects=10_000, frames=100, repeat=3)
+    ap = arguments(__doc__, objects=10_000, frames=100, repeat=5)
     args = ap.parse_args()
-    given, anchored = trees(args.objects, args.frames)
+    from maxpath.readers import load_scene
+    given, recorded, anchored = trees(args.objects, args.frames)
     folder = tempfile.mkdtemp(prefix="maxpath-anchors-")
-    times = {}
-    for label, tree in (("constants given", given), ("anchors", anchored)):
-        path = os.path.join(folder, label.replace(" ", "_") + ".json")
-        with open(path, "w") as fh:
+    paths = {}
+    for label, tree in (("constants given", given), ("anchors unused", recorded), ("anchors", anchored)):
+        paths[label] = os.path.join(folder, label.replace(" ", "_") + ".json")
+        with open(paths[label], "w") as fh:
             json.dump(tree, fh)
-        times[label] = best_load(path, args.repeat)
-        print(f"{label:16} {args.objects} objects: load {times[label]:.3f} s")
-    print(f"ratio anchors / constants given: {times['anchors'] / times['constants given']:.2f}")
+    best = {label: math.inf for label in paths}
+    for _ in range(args.repeat):  # interleaved: a busy machine slows both alike
+        for label, path in paths.items():
+            t0 = time.perf_counter()
+            load_scene(path)
+            best[label] = min(best[label], time.perf_counter() - t0)
+    for label, t in best.items():
+        print(f"{label:16} {args.objects} objects: load {t:.3f} s (best of {args.repeat})")
+    print(f"ratio anchors / constants given: {best['anchors'] / best['constants given']:.2f}; "
+          f"the solve alone (anchors / anchors unused): {best['anchors'] / best['anchors unused']:.2f}")
 
 
 if __name__ == "__main__":

@@ -81,30 +81,28 @@ def solve_anchors(scene: Scene, pointers: Dict[str, str], fail: Callable[[SceneE
         todo[obj.name] = found
     if not todo:
         return scene
-    for level in Dependencies(scene).levels(list(todo)):
+    dependencies = Dependencies(scene)
+    for level in dependencies.levels(list(todo)):
         names = [n for n in level if n in todo and n not in failed]
-        blocked = [n for n in names if any(d in failed for d in depends_on(scene.object(n)))]
-        failed.update(blocked)  # validate mode: what depends on an unsolved object is not solved
-        names = [n for n in names if n not in failed]
+        if failed:  # validate mode: what depends on an unsolved object is not solved
+            failed.update(n for n in names if any(d in failed for d in depends_on(scene.object(n))))
+            names = [n for n in names if n not in failed]
         if names:
-            solved = _solve_level(scene, names, todo, refuse)
+            solved = _solve_level(scene, names, todo, dependencies.of, refuse)
             scene = replace(scene, objects=tuple(solved.get(o.name, o) for o in scene.objects))
     return scene
 
 
 def _solve_level(scene: Scene, names: Sequence[str], todo: Dict[str, Tuple[Unknown, ...]],
-                 refuse) -> Dict[str, SceneObject]:
-    """Solve objects that do not depend on each other: their dependencies evaluated once at the
-    anchor times, then each group of objects with the same controllers' layout and unknowns as
-    one array of rows."""
-    tb = Timebase.of(scene)
+                 depends: Dict[str, Tuple[str, ...]], refuse) -> Dict[str, SceneObject]:
+    """Solve objects that do not depend on each other: their dependencies (``depends``: among
+    the computed entities, section 13) evaluated once at the anchor times, then each group of
+    objects with the same controllers' layout and unknowns as one array of rows."""
     objs = [scene.object(n) for n in names]
-    frames_of = {o.name: np.asarray(tb.unit_to_frames([a.time for a in o.anchors]), dtype=np.float64)
-                 for o in objs}
-    frames = np.unique(np.concatenate(list(frames_of.values())))
+    frames = np.unique(np.asarray(Timebase.of(scene).unit_to_frames(
+        [a.time for o in objs for a in o.anchors]), dtype=np.float64))
     ev = Evaluator(scene, frames)
-    computed = {d for o in objs for d in depends_on(o)
-                if scene.has_object(d) or (scene.has_node(d) and scene.node(d).computed)}
+    computed = {d for n in names for d in depends.get(n, ())}
     if computed:
         try:
             ev.stream(sorted(computed), lambda *args: None)  # memoized: they are depended on
@@ -117,83 +115,88 @@ def _solve_level(scene: Scene, names: Sequence[str], todo: Dict[str, Tuple[Unkno
         groups.setdefault((group_key(o), tuple((u.key, u.translation) for u in todo[o.name])), []).append(o)
     out: Dict[str, SceneObject] = {}
     for members in groups.values():
-        out.update(_solve_group(ev, members, todo[members[0].name], frames_of, frames, refuse))
+        out.update(_solve_group(ev, members, todo[members[0].name], frames, refuse))
     return out
 
 
+def _first_best(member: np.ndarray, score: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """Per member (rows grouped by member, member-major), the row of the largest score, the
+    first in file order on a tie."""
+    order = np.lexsort((np.arange(len(score)), -score, member))
+    return order[starts]
+
+
 def _solve_group(ev: Evaluator, members: List[SceneObject], unknowns: Tuple[Unknown, ...],
-                 frames_of, frames: np.ndarray, refuse) -> Dict[str, SceneObject]:
-    counts = [len(o.anchors) for o in members]
-    at = np.concatenate([frames_of[o.name] for o in members])
-    rows = Rows(np.repeat(np.arange(len(members)), counts), ev.timebase.frame_to_ticks(at),
-                np.searchsorted(frames, at))
+                 frames: np.ndarray, refuse) -> Dict[str, SceneObject]:
+    counts = np.array([len(o.anchors) for o in members])
+    times = [a.time for o in members for a in o.anchors]
+    at = np.asarray(ev.timebase.unit_to_frames(times), dtype=np.float64)
+    member = np.repeat(np.arange(len(members)), counts)
+    rows = Rows(member, ev.timebase.frame_to_ticks(at), np.searchsorted(frames, at))
     anchors = np.array([a.transform for o in members for a in o.anchors], dtype=np.float64)  # (R, 4, 3)
-    first = np.concatenate([[0], np.cumsum(counts)])
-    alive = list(range(len(members)))
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    positions = [o.position for o in members]
+    rotations = [o.rotation for o in members]
+    records: List[List[Solved]] = [[] for _ in members]
+    alive = np.ones(len(members), dtype=bool)
 
     def guarded(fn, *args):
         try:
             return fn(*args)
         except RowError as e:
             j = int(rows.member[e.row])
-            time = members[j].anchors[e.row - first[j]].time
+            time = members[j].anchors[e.row - starts[j]].time
             refuse(members[j], "", f"{e.message} (at anchor time {time:g})")
             return None
 
+    group = guarded(compile_group, members, ev.tables)
+    if group is None:
+        return {}
     for unknown in sorted(unknowns, key=lambda u: not u.translation):  # 16.1: translation first
-        group = guarded(compile_group, members, ev.tables)
-        running = None if group is None else guarded(group.enter, rows, ev)
-        if group is None or running is None:
+        running = guarded(group.enter, rows, ev)
+        if running is None:
             return {}
         if unknown.translation:
-            kind = anchored_position(position_kind(members[0].position))
-            c = kind.coefficient([o.position for o in members], unknown.key, rows, ev.tables)
-            for j in alive:
-                lo, hi = first[j], first[j + 1]
-                best = lo + int(np.argmax(np.abs(c[lo:hi])))  # the first of the largest |c|
-                o = members[j]
-                if not abs(c[best]) >= MIN_COEFFICIENT:
-                    refuse(o, unknown.field, f"the anchors ({_times(o)}) do not determine "
-                           f"{unknown.field}: record one {unknown.needs} (semantics 16.2)")
+            kind = anchored_position(position_kind(positions[0]))
+            c = kind.coefficient(positions, unknown.key, rows, ev.tables)
+            best = _first_best(member, np.abs(c), starts)  # 16.2: the largest |c|
+            ok = np.abs(c[best]) >= MIN_COEFFICIENT
+            with np.errstate(divide="ignore", invalid="ignore"):
+                values = ((anchors[best, 3] - running.t[best]) / c[best][:, None]).tolist()
+            for j in np.flatnonzero(alive).tolist():
+                if not ok[j]:
+                    refuse(members[j], unknown.field, f"the anchors ({_times(members[j])}) do not "
+                           f"determine {unknown.field}: record one {unknown.needs} (semantics 16.2)")
+                    alive[j] = False
                     continue
-                value = tuple(float(v) for v in (anchors[best, 3] - running.t[best]) / c[best])
-                members[j] = replace(o, position=kind.with_constant(o.position, unknown.key, value),
-                                     solved=o.solved + _record(o, unknown, value, best - lo))
+                positions[j] = kind.with_constant(positions[j], unknown.key, values[j])
+                records[j].append(Solved(unknown.field, tuple(values[j]), times[best[j]]))
+            # the rotation controller receives the solved position: the group's own, compiled again
+            group.position = position_kind(positions[0]).compile(positions, ev.tables)
         else:
-            rkind = anchored_rotation(rotation_kind(members[0].rotation))
+            rkind = anchored_rotation(rotation_kind(rotations[0]))
             scale = group.scale(rows)
             with np.errstate(divide="ignore", invalid="ignore"):
                 target3 = anchors[:, :3] / scale[:, :, None]  # S_local^-1 W3: the scale divided out
             flat = ~np.all(scale != 0.0, axis=-1)
             target3[flat] = np.eye(3)
-            q, ok = guarded(rkind.solve, group.rotation, [o.rotation for o in members], unknown.key,
-                            rows, running, ev, target3) or (None, None)
-            if q is None:
+            solved = guarded(rkind.solve, group.rotation, rotations, unknown.key, rows, running, ev, target3)
+            if solved is None:
                 return {}
+            q, ok = solved
             ok = ok & ~flat & np.isfinite(q).all(axis=-1)
-            for j in alive:
-                lo, hi = first[j], first[j + 1]
-                o = members[j]
-                good = np.flatnonzero(ok[lo:hi])
-                if len(good) == 0:
-                    refuse(o, unknown.field, f"the anchors ({_times(o)}) do not determine "
-                           f"{unknown.field}: at none is the rotation the constraint writes a rotation "
-                           "(orthonormal within 1e-6 once the scales are divided out; semantics 16.3)")
+            best = _first_best(member, ok.astype(np.float64), starts)  # 16.3: the first rotation
+            values = q[best].tolist()
+            for j in np.flatnonzero(alive).tolist():
+                if not ok[best[j]]:
+                    refuse(members[j], unknown.field, f"the anchors ({_times(members[j])}) do not "
+                           f"determine {unknown.field}: at none is the rotation the constraint writes "
+                           "a rotation (orthonormal within 1e-6 once the scales are divided out; "
+                           "semantics 16.3)")
+                    alive[j] = False
                     continue
-                best = lo + int(good[0])  # the first anchor whose Rot is a rotation
-                value = tuple(float(v) for v in q[best])
-                members[j] = replace(o, rotation=rkind.with_constant(o.rotation, unknown.key, value),
-                                     solved=o.solved + _record(o, unknown, value, best - lo))
-        alive = [j for j in alive if not _unsolved(members[j], unknown)]
-        if not alive:
-            return {}
-    return {members[j].name: members[j] for j in alive}
-
-
-def _record(obj: SceneObject, unknown: Unknown, value, anchor: int) -> Tuple[Solved, ...]:
-    return (Solved(unknown.field, value, obj.anchors[anchor].time),)
-
-
-def _unsolved(obj: SceneObject, unknown: Unknown) -> bool:
-    """The object still has the unknown (it was refused)."""
-    return not any(s.field == unknown.field for s in obj.solved)
+                rotations[j] = rkind.with_constant(rotations[j], unknown.key, values[j])
+                records[j].append(Solved(unknown.field, tuple(values[j]), times[best[j]]))
+    return {members[j].name: replace(members[j], position=positions[j], rotation=rotations[j],
+                                     solved=members[j].solved + tuple(records[j]))
+            for j in np.flatnonzero(alive).tolist()}

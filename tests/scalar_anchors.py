@@ -119,7 +119,7 @@ def solve(tree):
             for path, tr in sorted(unknowns[name], key=lambda u: not u[1]):  # translation first
                 value, time = (_translation if tr else _rotation)(base, name, path, original["anchors"])
                 put(items[name], path, value)
-                solved["/".join(map(str, path))] = (value, time)
+                solved[name, "/".join(map(str, path))] = (value, time)
 
     for o in base["objects"]:
         visit(o["name"])

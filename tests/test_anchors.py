@@ -426,8 +426,8 @@ def test_anchored_constants_give_the_worlds_of_the_constants_themselves(case):
     # the same constants as the plain solve
     for o in scene.objects:
         for s in o.solved:
-            assert s.field in solved, s.field
-            want, time = solved[s.field]
+            assert (o.name, s.field) in solved, s.field
+            want, time = solved[o.name, s.field]
             assert s.anchor_time == time
             if len(s.value) == 4:
                 same_quaternion(s.value, want, atol=1e-6)

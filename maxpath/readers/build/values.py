@@ -56,6 +56,11 @@ def anchors(v, ptr, ctx) -> tuple:
     raw = arr(v, ptr, "an array of anchors", 1, ctx.limits.max_keys, "anchor")
     out = []
     for i, a in enumerate(raw):
+        if type(a) is dict and len(a) == 2 and "time" in a and "transform" in a:  # the usual anchor
+            at = join(ptr, i)
+            out.append(Anchor(number(a["time"], join(at, "time")),
+                              matrix3(a["transform"], join(at, "transform"))))
+            continue
         f = Fields(a, join(ptr, i), ctx, ("time", "transform"), "an anchor object")
         f.need("time", "transform")
         out.append(Anchor(f.req("time", number), f.req("transform", matrix3)))
