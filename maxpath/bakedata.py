@@ -99,6 +99,7 @@ class BakeData:
     stream: Optional[Iterator[BakedNode]] = None
     scene_frames: Optional[np.ndarray] = None  # the scene frames evaluated for ``frames``
     scene_fps: Optional[float] = None
+    scene_meters_per_unit: Optional[float] = None  # the scene's units (a page's grid is in them)
 
     def iter_nodes(self) -> Iterator[BakedNode]:
         """Every node in index order, those of the stream as they arrive."""

@@ -300,7 +300,8 @@ def _data(scene: Scene, options: BakeOptions, sc: BakeScope) -> BakeData:
     paths = (prepare_paths(scene, sc.names, t.frames, sc.basis, sc.tables.timebase)
              if options.paths else [])
     return BakeData(t.out_frames, t.out_fps, sc.meters_per_unit, sc.basis.up.upper(), [], paths,
-                    list(t.warnings), scene.file, scene_frames=t.frames, scene_fps=scene.time.fps)
+                    list(t.warnings), scene.file, scene_frames=t.frames, scene_fps=scene.time.fps,
+                    scene_meters_per_unit=scene.units.meters_per_unit)
 
 
 def prepare(scene: Scene, options: BakeOptions, fmt: Format, progress: Progress = None,

@@ -110,8 +110,9 @@ def test_the_format_registry_is_the_one_table():
     for choice_cmd in ("bake", "batch"):
         param = next(p for p in cli.main.commands[choice_cmd].params if p.name == "fmt")
         assert list(param.type.choices) == list(FORMATS)
-    for fmt in FORMATS.values():
-        assert callable(fmt.family.writer) and callable(fmt.family.reader)
+    for fmt in FORMATS.values():  # reading is optional: the page (.html) is write-only
+        assert callable(fmt.family.writer) and (fmt.family.reader is None or callable(fmt.family.reader))
+    assert [f.name for f in FORMATS.values() if f.family.reader is None] == ["html"]
 
 
 def test_option_defaults_come_from_the_dataclasses():

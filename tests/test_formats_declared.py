@@ -141,14 +141,14 @@ def test_a_taken_extension_or_name_is_refused():
 
 def test_unregistering_leaves_the_package_families_as_they_were(toy):
     formats.unregister("toy")
-    assert "toy" not in formats.FORMATS and list(formats.FAMILIES) == ["usd", "gltf"]
+    assert "toy" not in formats.FORMATS and list(formats.FAMILIES) == ["usd", "gltf", "html"]
     formats.register(TOY)  # for the fixture's own unregister
 
 
 def test_outside_formats_only_batch_prune_and_view_name_a_family_module():
     """docs/architecture.md: the modules outside formats/ ask the family, never its name, but
-    for batch --prune (USD's value clips folder goes with its layer) and maxpath view (a page
-    that embeds the .glb the glTF family writes)."""
+    for batch --prune (USD's value clips folder goes with its layer) and maxpath view (its pages
+    are the html family's: formats/html/page.py)."""
     import ast
     pkg = os.path.join(ROOT, "maxpath")
     named = []
@@ -165,9 +165,8 @@ def test_outside_formats_only_batch_prune_and_view_name_a_family_module():
                         or ".formats." in node.module) \
                         and not node.module.endswith(("formats.base", "formats.protocols")):
                     named.append((os.path.relpath(path, ROOT), node.module, [a.name for a in node.names]))
-    view = os.path.join("maxpath", "view", "page.py")  # maxpath view embeds the glTF family's .glb
+    view = os.path.join("maxpath", "view", "page.py")  # maxpath view's pages are the html family's
     assert sorted(named) == sorted([
         (os.path.join("maxpath", "batch.py"), "formats.usd", ["clips_folder", "is_clips_folder"]),
-        (view, "formats.gltf.write", ["to_bytes"]),
-        (view, "formats.gltf.container", ["glb_parts", "load", "read_regular"]),
-        (view, "formats.gltf.onto", ["_merge_into_bin"])])
+        (view, "formats.html.page", ["data_page", "file_glb", "glb_of", "panel_meta", "render_page",
+                                     "unit_name"])])

@@ -6,6 +6,7 @@ import base64
 import json
 import os
 import re
+import shutil
 from pathlib import Path
 
 import pytest
@@ -157,3 +158,25 @@ def test_diff_html_writes_a_report_beside_the_verdict(tmp_path):
     one_line_error(run("diff", QUICK, glb, "--html", tmp_path / "r.txt"), "HTML")
     one_line_error(run("diff", QUICK, glb, "--html", glb), "name it .html")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["q.glb", "q.usda", "same.html", "usd.html"]
+
+
+def test_bake_and_batch_write_the_page_too(tmp_path):
+    """The page is a write-only format family (maxpath.formats.html): `bake -o shot.html` writes
+    the very page `maxpath view` writes, and batch --format html one per scene."""
+    src = os.path.join(SAMPLES, "car_with_wheels.json")
+    assert run("bake", src, "-o", tmp_path / "b.html").exit_code == 0
+    assert run("view", src, "-o", tmp_path / "v.html").exit_code == 0
+    assert (tmp_path / "b.html").read_bytes() == (tmp_path / "v.html").read_bytes()
+    one_line_error(run("bake", src, "-o", tmp_path / "m.html", "--markers"), "--markers", ".html")
+    folder = tmp_path / "scenes"
+    folder.mkdir()
+    for name in ("quickstart.json", "walkthrough_camera.json"):
+        shutil.copyfile(os.path.join(SAMPLES, name), folder / name)
+    r = run("batch", folder, "-o", tmp_path / "pages", "--format", "html")
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in (tmp_path / "pages").iterdir() if not p.name.startswith(".")) == \
+        ["quickstart.html", "walkthrough_camera.html"]
+    page = (tmp_path / "pages" / "walkthrough_camera.html").read_bytes()
+    glb = tmp_path / "w.glb"
+    assert run("bake", folder / "walkthrough_camera.json", "-o", glb).exit_code == 0
+    assert embedded_glbs(page) == [glb.read_bytes()]

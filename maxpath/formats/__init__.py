@@ -14,13 +14,13 @@ from dataclasses import fields
 from typing import TYPE_CHECKING, Any, Dict, Iterable, Optional, Set
 
 from ..errors import UsageError
-from . import gltf, usd
+from . import gltf, html, usd
 from .base import AssetMode, Capabilities, Family, Provides
 
 if TYPE_CHECKING:
     from .protocols import Reader
 
-BUILTIN = (usd.FAMILY, gltf.FAMILY)
+BUILTIN = (usd.FAMILY, gltf.FAMILY, html.FAMILY)
 
 FAMILIES: Dict[str, Family] = {}
 

@@ -373,24 +373,37 @@ class Viewer {
   }
 
   buildTrails() {
-    // every moved node's world position at every frame, read from the scene as the mixer sets it
+    // every moved node's world position at every frame, read from the scene as the mixer sets
+    // it; a large bake fills them in slices after the page is up (the shown frame put back
+    // after each slice), a small one at once
     const p = new THREE.Vector3();
     const withTrail = this.entries.filter((e) => e.trail);
-    const byMotion = new Map();
-    for (const e of withTrail) {
-      if (!byMotion.has(e.motion)) byMotion.set(e.motion, []);
-      byMotion.get(e.motion).push(e);
+    const work = [];
+    for (const m of this.motions) {
+      const list = withTrail.filter((e) => e.motion === m);
+      if (list.length) m.times.forEach((t, k) => work.push([m, list, t, k]));
     }
-    for (const [m, list] of byMotion) {
-      m.times.forEach((t, k) => {
+    const step = (deadline) => {
+      while (work.length && performance.now() < deadline) {
+        const [m, list, t, k] = work.shift();
         m.setTime(t);
         for (const e of list) {
           p.setFromMatrixPosition(e.object.matrixWorld);
           e.trail.geometry.attributes.position.array.set([p.x, p.y, p.z], k * 3);
         }
-      });
+      }
+      for (const e of withTrail) e.trail.geometry.attributes.position.needsUpdate = true;
+    };
+    if (withTrail.length * this.main.times.length <= 200000) {
+      step(Infinity);
+      return;
     }
-    for (const e of withTrail) e.trail.geometry.attributes.position.needsUpdate = true;
+    const slice = () => {
+      step(performance.now() + 30);
+      this.showTime(this.time);
+      if (work.length) setTimeout(slice, 0);
+    };
+    setTimeout(slice, 0);
   }
 
   // --- time ---
@@ -623,6 +636,10 @@ class Viewer {
     for (const [name, apply] of Object.entries(toggles)) {
       const box = $(`maxpath-show-${name}`);
       box.addEventListener('change', () => { apply(box.checked); this.render(); });
+    }
+    if (this.entries.length > 60) {  // a crowd's names would cover it (and cost a DOM update each)
+      $('maxpath-show-names').checked = false;
+      toggles.names(false);
     }
     // the objects: show/hide, click to select
     const list = $('maxpath-objects');
