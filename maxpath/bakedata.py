@@ -36,9 +36,11 @@ class BakedCamera:
 class BakedNode:
     """One prim (USD) or node (glTF): a constrained object or one of the scene's other nodes."""
     name: str                                  # the 3ds Max name
-    kind: str                                  # "object" or "node"
+    kind: str                                  # "object" (a constrained object), "computed" (a
+    #                                            version 3 node maxpath evaluates) or "node" (a
+    #                                            node whose world the file gives)
     parent: Optional[int]                      # index into BakeData.nodes; None: under World
-    translations: np.ndarray                   # (F, 3) local translation
+    translations: np.ndarray                   # (F, 3) local translation, output units
     quaternions: np.ndarray                    # (F, 4) [x, y, z, w]; dot >= 0 between samples
     scales: Optional[np.ndarray] = None        # (F, 3) or (3,) local scale; None: 1
     matrices: Optional[np.ndarray] = None      # (F, 4, 4) local matrices of a sheared local

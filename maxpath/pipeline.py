@@ -114,12 +114,14 @@ class BakeScope:
         return len(self.names) * len(self.timeline.frames)
 
 
-def scope(scene: Scene, options: BakeOptions, fmt: Format) -> BakeScope:
+def scope(scene: Scene, options: BakeOptions, output_format: Format) -> BakeScope:
+    """What a bake writes, decided before any work (see :class:`BakeScope`)."""
     timebase = Timebase.of(scene)
-    basis, mpu = fmt.family.basis(options.for_format(fmt.family.options), scene.units.meters_per_unit)
+    family = output_format.family
+    basis, mpu = family.basis(options.for_format(family.options), scene.units.meters_per_unit)
     names = selected_objects(scene, options)
     return BakeScope(output_timeline(scene, options.frames, timebase), names, output_layout(scene, names),
-                     basis, mpu, SceneTables(scene, timebase), fmt.family.capabilities(options).sheared_local)
+                     basis, mpu, SceneTables(scene, timebase), family.capabilities(options).sheared_local)
 
 
 # --- evaluate -> convert -> relative -> hemispheres -> reduce --------------------------------
@@ -304,12 +306,12 @@ def _data(scene: Scene, options: BakeOptions, sc: BakeScope) -> BakeData:
                     scene_meters_per_unit=scene.units.meters_per_unit)
 
 
-def prepare(scene: Scene, options: BakeOptions, fmt: Format, progress: Progress = None,
+def prepare(scene: Scene, options: BakeOptions, output_format: Format, progress: Progress = None,
             sc: Optional[BakeScope] = None, workers: Optional[int] = None) -> BakeData:
     """Every step but write, for one output format: everything its writer needs.
     ``workers``: evaluation threads (1 in a forked worker: the parent's thread pool is not
     there)."""
-    sc = sc or scope(scene, options, fmt)
+    sc = sc or scope(scene, options, output_format)
     data = _data(scene, options, sc)
     for node, warnings in bake_nodes(scene, sc, options, progress, _Bake(scene, sc, workers),
                                      step_samples=WHOLE_STEP_SAMPLES):
@@ -318,12 +320,12 @@ def prepare(scene: Scene, options: BakeOptions, fmt: Format, progress: Progress 
     return data
 
 
-def prepare_streamed(scene: Scene, options: BakeOptions, fmt: Format, progress: Progress = None,
+def prepare_streamed(scene: Scene, options: BakeOptions, output_format: Format, progress: Progress = None,
                      check: Check = None, sc: Optional[BakeScope] = None) -> BakeData:
     """``prepare`` with the nodes still to come: a worker process evaluates them while the
     writer authors the ones it has. The warnings are complete, and ``check`` has seen them, when
     the writer has read the last node (before it saves). For formats that stream."""
-    sc = sc or scope(scene, options, fmt)
+    sc = sc or scope(scene, options, output_format)
     data = _data(scene, options, sc)
     total = len(sc.layout)
 
@@ -383,11 +385,9 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
     for written in format_.family.written_files(output, format_.name, options):
         check_target(written, [scene.file] if scene.file else [])
     sc = scope(scene, options, format_)
-    chunk = format_.family.chunk_frames(options, len(sc.layout), len(sc.timeline.frames))
-    if chunk:
-        report = _bake_in_chunks(scene, output, options, format_, sc, chunk, progress, check, worker)
-        if report is not None:
-            return report
+    report = _bake_in_chunks(scene, output, options, format_, sc, progress, check, worker)
+    if report is not None:
+        return report
     if worker is None:
         worker = sc.samples >= WORKER_MIN_SAMPLES
     if format_.family.capabilities(options).streams and worker and worker_available():
@@ -418,12 +418,15 @@ def _merged(warnings: List[Diagnostic]) -> List[Diagnostic]:
 
 
 def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Format, sc: BakeScope,
-                    chunk: int, progress: Progress, check: Check,
-                    worker: Optional[bool] = None) -> Optional[BakeReport]:
+                    progress: Progress, check: Check, worker: Optional[bool] = None) -> Optional[BakeReport]:
     """A writer that takes the bake in chunks of frames (USD value clips): each chunk is made
     (every step but write) and handed over, then released, so memory is that of one chunk.
     Each chunk holds the first frame of the next as well (the writer's clips interpolate to
-    it). None when the writer cannot take this bake in chunks (it is then written whole)."""
+    it). None when the family takes this bake in one piece, or when its chunk writer cannot
+    (it is then written whole)."""
+    chunk = format_.family.chunk_frames(options, len(sc.layout), len(sc.timeline.frames))
+    if not chunk:
+        return None
     t = sc.timeline
     n = len(t.frames)
     starts = list(range(0, n - 1, chunk))
@@ -468,10 +471,10 @@ def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Fo
     return BakeReport(output, format_.name, counts["objects"], n, _merged(found), counts["nodes"])
 
 
-def write(data: BakeData, output: str, fmt: Format, options: BakeOptions) -> None:
+def write(data: BakeData, output: str, output_format: Format, options: BakeOptions) -> None:
     """The write step: the format's writer, atomically (it reads a stream to its end)."""
     try:
-        fmt.family.writer(data, output, fmt.name, options)
+        output_format.family.writer(data, output, output_format.name, options)
     except OSError as e:
         raise OutputError(f"{output}: cannot write: {e.strerror or e}") from None
     data.complete()

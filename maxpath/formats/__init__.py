@@ -133,27 +133,27 @@ def _changed(instance: Any) -> Set[str]:
     return {f.name for f in fields(instance) if getattr(instance, f.name) != f.default}
 
 
-def check_options(fmt: Format, options: Any, mode: Optional[AssetMode] = None,
+def check_options(output_format: Format, options: Any, mode: Optional[AssetMode] = None,
                   given: Optional[Iterable[str]] = None) -> None:
     """Refuse (one line, :class:`UsageError`) any option that does not apply to this output and
     mode. ``given``: the option fields the user named (the command line knows); without it, the
     fields that differ from their defaults."""
     given_set = None if given is None else set(given)
-    target = f"{mode.name} mode (--{mode.name})" if mode else f".{fmt.name} outputs"
+    target = f"{mode.name} mode (--{mode.name})" if mode else f".{output_format.name} outputs"
     for fam in FAMILIES.values():
         opts = options.for_format(fam.options)
         named = _changed(opts) if given_set is None else {f.name for f in fields(opts)} & given_set
         only_for = fam.capabilities(options).only_for
-        if fam is fmt.family:
+        if fam is output_format.family:
             accepted = set(mode.accepts) if mode else {f.name for f in fields(opts)}
-            accepted -= {k for k, exts in only_for if fmt.name not in exts}
+            accepted -= {k for k, exts in only_for if output_format.name not in exts}
         else:
             accepted = set()
         for name in sorted(named - accepted):
             exts = dict(only_for).get(name)
-            if fam is not fmt.family or (not mode and not exts):
+            if fam is not output_format.family or (not mode and not exts):
                 where = fam.title
-            elif exts and fmt.name not in exts:
+            elif exts and output_format.name not in exts:
                 where = ", ".join(f".{e}" for e in exts) + " outputs"
             else:
                 where = f"{fam.title} without --{mode.name}" if mode else fam.title
@@ -169,7 +169,7 @@ def check_options(fmt: Format, options: Any, mode: Optional[AssetMode] = None,
     if mode is not None and not options.paths:
         raise UsageError(f"--no-paths: {target} writes no path shapes (only the motion)")
     if mode is not None and mode.contradictions is not None:
-        problem = mode.contradictions(fmt.name, options.for_format(mode.options))
+        problem = mode.contradictions(output_format.name, options.for_format(mode.options))
         if problem:
             raise UsageError(problem)
 

@@ -174,10 +174,10 @@ def data_uri(data: bytes, media: str = "application/octet-stream") -> str:
     return f"data:{media};base64," + base64.b64encode(data).decode()
 
 
-def save(doc: dict, blob: bytes, target: str, fmt: str, side: Optional[str] = None) -> None:
+def save(doc: dict, blob: bytes, target: str, ext: str, side: Optional[str] = None) -> None:
     """Write ``doc`` atomically as .glb (``blob`` its BIN chunk) or .gltf (``blob`` buffer 0:
     a data URI, or the file ``side`` written beside it, both or neither)."""
-    if fmt == "glb":
+    if ext == "glb":
         with atomic_outputs(target) as (tmp,):
             _write_file(tmp, glb_parts(doc, blob), target)
         return

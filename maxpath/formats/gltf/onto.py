@@ -303,7 +303,7 @@ def write_asset(asset: GltfModel, keys: Sequence[int], data: BakeData, target: s
     model and write it atomically as .glb or .gltf; return what it changes, node by node.
     ``dry_run`` builds the whole output (every buffer and image read) and writes nothing."""
     nodes = list(zip(keys, data.nodes, strict=True))
-    frames, fps, warnings, fmt = data.frames, data.fps, data.warnings, ext
+    frames, fps, warnings = data.frames, data.fps, data.warnings
     scene = scene_record(data.scene_frames, data.scene_fps)
     clip = options.for_format(OntoOptions).animation
     embed = options.for_format(GltfOptions).embed
@@ -312,7 +312,7 @@ def write_asset(asset: GltfModel, keys: Sequence[int], data: BakeData, target: s
     free = _free_slots(doc, dropped)
     for index, node in nodes:
         _set_pose(doc, index, node, warnings)
-    if fmt == "glb":
+    if ext == "glb":
         blob = _merge_into_bin(asset, doc)
         b = BinaryBuilder(doc, 0, len(blob))
     else:
@@ -340,7 +340,7 @@ def write_asset(asset: GltfModel, keys: Sequence[int], data: BakeData, target: s
     if not doc.get("accessors"):
         doc.pop("accessors", None)
     side = None
-    if fmt != "glb" and blob:
+    if ext != "glb" and blob:
         side = None if embed else side_bin(target)
         buf = doc["buffers"][b.buffer]
         if side is not None:
@@ -350,7 +350,7 @@ def write_asset(asset: GltfModel, keys: Sequence[int], data: BakeData, target: s
         else:
             buf["uri"] = data_uri(blob)
     if not dry_run:
-        save(doc, blob, target, fmt, side)
+        save(doc, blob, target, ext, side)
     return asset.changes([i for i, _ in nodes], [n for _, n in nodes])
 
 

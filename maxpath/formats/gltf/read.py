@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import struct
-from typing import Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -63,106 +63,41 @@ def _accessor(doc, buffers, i):
     return values
 
 
+Doc = Dict[str, Any]
+Channels = Dict[int, Dict[str, Tuple[np.ndarray, np.ndarray]]]  # node -> path -> (key times, values)
+
+
 def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
     """A glTF's nodes as tracks in 3ds Max's basis (Z up), in meters.
 
     Node transforms are composed with their parents' (as a player does), at the animation's
-    sample times or at ``frames`` (sampled between keys as players do: lerp, slerp, clamped at
-    the ends). Frames come from ``extras.maxpath`` (fps, first_frame) when present, else 30 fps
-    from 0. maxpath's files give their constrained objects; other files every animated node.
+    sample times or at ``frames`` (F,) (sampled between keys as players do: lerp, slerp,
+    clamped at the ends). Frames come from ``extras.maxpath`` (fps, first_frame) when present,
+    else 30 fps from 0. maxpath's files give their constrained objects; other files every
+    animated node.
     """
     try:
         doc, buffers = _load_document(path)
         nodes = doc.get("nodes", [])
-        anims = doc.get("animations", [])
-        # the clip maxpath wrote into: the one with its record, else one called maxpath, else the first
-        anim = next((a for a in anims if isinstance(a.get("extras"), dict) and "maxpath" in a["extras"]),
-                    next((a for a in anims if a.get("name") == "maxpath"), anims[0] if anims else None))
-        asset_meta = (doc.get("asset", {}).get("extras") or {}).get("maxpath") or {}
-        meta = (anim or {}).get("extras", {}).get("maxpath") or asset_meta
+        anim, meta, asset_meta = _clip(doc)
+        chans = _channels(doc, buffers, anim)
         # --local-axes keep: the non-camera nodes' local axes are 3ds Max's (none turned)
         turned = (meta.get("local_axes") or asset_meta.get("local_axes") or "convert") != "keep"
         fps, first = float(meta.get("fps", 30.0)), float(meta.get("first_frame", 0.0))
-        chans: dict = {}
-        for ch in (anim or {}).get("channels", []):
-            if ch["target"].get("node") is None:
-                continue  # a KHR_animation_pointer channel (a camera's fov): not a transform
-            s = (anim or {})["samplers"][ch["sampler"]]
-            t = _accessor(doc, buffers, s["input"])[:, 0]
-            v = _accessor(doc, buffers, s["output"])
-            chans.setdefault(ch["target"]["node"], {})[ch["target"]["path"]] = (t, v)
         parents = {c: i for i, n in enumerate(nodes) for c in n.get("children", [])}
     except (OSError, ValueError, KeyError, IndexError, TypeError, struct.error) as e:
         raise MaxpathError(f"{path}: cannot read as glTF: {e}") from None
-    marked = [i for i, n in enumerate(nodes)
-              if (n.get("extras") or {}).get("maxpath", {}).get("role") in ("object", "computed")]
-    written = meta.get("nodes")  # onto mode: the model's nodes maxpath moves, by 3ds Max name
-    labels: dict = {}
-    cameras: dict = {}  # node -> whether it was written as a camera (its local axes kept)
-    if isinstance(written, dict) and not marked:
-        for k, v in written.items():
-            if str(k).isdigit() and int(k) < len(nodes):
-                marked.append(int(k))
-                labels[int(k)] = str(v.get("name") if isinstance(v, dict) else v)
-                if isinstance(v, dict) and isinstance(v.get("camera"), bool):
-                    cameras[int(k)] = v["camera"]
+    marked, labels, cameras = _marked(nodes, meta)
     wanted = marked or sorted(chans)
     scene = meta.get("scene")
     scene = scene if isinstance(scene, dict) and {"first", "step", "fps"} <= set(scene) else None
     step = float(meta.get("frame_step", 1.0) or 1.0)
-    if frames is not None:
-        fr = np.asarray(frames, dtype=np.float64)
-        if scene is not None:  # frames asked for are the scene's
-            fr = np.asarray(first + (fr - float(scene["first"])) / float(scene["step"]) * step,
-                            dtype=np.float64)
-        t = ((fr - first) / fps).astype(np.float32).astype(np.float64)
-    elif "frame_count" in meta:
-        fr = np.asarray(first + float(meta.get("frame_step", 1.0)) * np.arange(int(meta["frame_count"])),
-                        dtype=np.float64)
-        t = ((fr - first) / fps).astype(np.float32).astype(np.float64)
-    else:
-        t = np.array(sorted({float(x) for c in chans.values() for kt, _ in c.values() for x in kt}))
-    if len(t) == 0:
-        t = np.zeros(1)
-    cache: dict = {}
-
-    def local(i):
-        node, c = nodes[i], chans.get(i, {})
-        if "matrix" in node:
-            m = np.array(node["matrix"], dtype=np.float64).reshape(4, 4)  # column-major = rows
-            return np.broadcast_to(m, (len(t), 4, 4))
-
-        def sample(key, default):
-            if key not in c:
-                return np.broadcast_to(np.array(node.get(key, default), float), (len(t), len(default)))
-            kt, kv = c[key]
-            if key == "rotation":
-                return _slerp_at(kt, kv, t)
-            return np.stack([np.interp(t, kt, kv[:, k]) for k in range(kv.shape[1])], axis=1)
-
-        m = np.zeros((len(t), 4, 4))
-        m[:, :3, :3] = quaternions_to_rows(np.array(sample("rotation", [0, 0, 0, 1]))) \
-            * sample("scale", [1, 1, 1])[:, :, None]
-        m[:, 3, :3] = sample("translation", [0, 0, 0])
-        m[:, 3, 3] = 1.0
-        return m
-
-    def world(i):
-        chain = []  # up to the nearest ancestor already composed (iteratively: any depth)
-        while i not in cache:
-            chain.append(i)
-            if i not in parents:
-                break
-            i = parents[i]
-        for k in reversed(chain):
-            m = local(k)
-            cache[k] = np.matmul(m, cache[parents[k]]) if k in parents else m
-        return cache[chain[0]] if chain else cache[i]
-
+    t = _times(frames, meta, chans, scene)
+    poses = _Poses(nodes, chans, parents, t)
     tracks = {}
     for i in wanted:
         node = nodes[i]
-        w = world(i)
+        w = poses.world(i)
         # cameras keep their local axes (semantics.md section 11); other nodes had them turned
         basis = OutputBasis("y", turned and not cameras.get(i, "camera" in node), 1.0)
         pos, lin = output_to_world(w[:, 3, :3], w[:, :3, :3], basis)
@@ -176,6 +111,112 @@ def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
     longest = max((float(np.abs(tr.frames - first).max()) for tr in tracks.values()), default=0.0)
     rate = float(scene["fps"]) if scene is not None else fps
     return TrackSet(path, 1.0, tracks, rate, frame_tolerance=max(1e-6, 4 * longest * 2.0 ** -24))
+
+
+def _clip(doc: Doc) -> Tuple[Optional[Doc], Doc, Doc]:
+    """(the clip maxpath wrote into: the one with its record, else one called maxpath, else the
+    first; its record, else the asset's; the asset's record)."""
+    anims = doc.get("animations", [])
+    anim = next((a for a in anims if isinstance(a.get("extras"), dict) and "maxpath" in a["extras"]),
+                next((a for a in anims if a.get("name") == "maxpath"), anims[0] if anims else None))
+    asset_meta = (doc.get("asset", {}).get("extras") or {}).get("maxpath") or {}
+    meta = (anim or {}).get("extras", {}).get("maxpath") or asset_meta
+    return anim, meta, asset_meta
+
+
+def _channels(doc: Doc, buffers: "_Buffers", anim: Optional[Doc]) -> Channels:
+    """Each node's animated paths: (key times (K,), values (K, n))."""
+    chans: Channels = {}
+    for ch in (anim or {}).get("channels", []):
+        if ch["target"].get("node") is None:
+            continue  # a KHR_animation_pointer channel (a camera's fov): not a transform
+        s = (anim or {})["samplers"][ch["sampler"]]
+        t = _accessor(doc, buffers, s["input"])[:, 0]
+        v = _accessor(doc, buffers, s["output"])
+        chans.setdefault(ch["target"]["node"], {})[ch["target"]["path"]] = (t, v)
+    return chans
+
+
+def _marked(nodes: List[Doc], meta: Doc) -> Tuple[List[int], Dict[int, str], Dict[int, bool]]:
+    """(the nodes maxpath wrote: its constrained objects, or in onto mode the model's nodes it
+    moves; their 3ds Max names where the record gives them; whether each was written as a
+    camera, its local axes kept)."""
+    marked = [i for i, n in enumerate(nodes)
+              if (n.get("extras") or {}).get("maxpath", {}).get("role") in ("object", "computed")]
+    written = meta.get("nodes")  # onto mode: the model's nodes maxpath moves, by 3ds Max name
+    labels: Dict[int, str] = {}
+    cameras: Dict[int, bool] = {}
+    if isinstance(written, dict) and not marked:
+        for k, v in written.items():
+            if str(k).isdigit() and int(k) < len(nodes):
+                marked.append(int(k))
+                labels[int(k)] = str(v.get("name") if isinstance(v, dict) else v)
+                if isinstance(v, dict) and isinstance(v.get("camera"), bool):
+                    cameras[int(k)] = v["camera"]
+    return marked, labels, cameras
+
+
+def _times(frames: Optional[np.ndarray], meta: Doc, chans: Channels, scene: Optional[Doc]) -> np.ndarray:
+    """The times (T,) in seconds to sample: of ``frames`` (the scene's, where the record maps
+    them), of the record's frames, or every key; as float32 seconds, as the file holds them."""
+    fps, first = float(meta.get("fps", 30.0)), float(meta.get("first_frame", 0.0))
+    step = float(meta.get("frame_step", 1.0) or 1.0)
+    if frames is not None:
+        fr = np.asarray(frames, dtype=np.float64)
+        if scene is not None:  # frames asked for are the scene's
+            fr = np.asarray(first + (fr - float(scene["first"])) / float(scene["step"]) * step,
+                            dtype=np.float64)
+        t: np.ndarray = ((fr - first) / fps).astype(np.float32).astype(np.float64)
+    elif "frame_count" in meta:
+        fr = np.asarray(first + float(meta.get("frame_step", 1.0)) * np.arange(int(meta["frame_count"])),
+                        dtype=np.float64)
+        t = ((fr - first) / fps).astype(np.float32).astype(np.float64)
+    else:
+        t = np.array(sorted({float(x) for c in chans.values() for kt, _ in c.values() for x in kt}))
+    return t if len(t) else np.zeros(1)
+
+
+class _Poses:
+    """Node transforms at the times ``t`` (T,), composed with their parents' as a player does;
+    each node's world composed once (row-vector (T, 4, 4), meters, Y up)."""
+
+    def __init__(self, nodes: List[Doc], chans: Channels, parents: Dict[int, int], t: np.ndarray):
+        self.nodes, self.chans, self.parents, self.t = nodes, chans, parents, t
+        self.cache: Dict[int, np.ndarray] = {}
+
+    def _sample(self, i: int, key: str, default: List[float]) -> np.ndarray:
+        node, c, t = self.nodes[i], self.chans.get(i, {}), self.t
+        if key not in c:
+            return np.broadcast_to(np.array(node.get(key, default), float), (len(t), len(default)))
+        kt, kv = c[key]
+        if key == "rotation":
+            return _slerp_at(kt, kv, t)
+        return np.stack([np.interp(t, kt, kv[:, k]) for k in range(kv.shape[1])], axis=1)
+
+    def local(self, i: int) -> np.ndarray:
+        node, t = self.nodes[i], self.t
+        if "matrix" in node:
+            m = np.array(node["matrix"], dtype=np.float64).reshape(4, 4)  # column-major = rows
+            return np.broadcast_to(m, (len(t), 4, 4))
+        out = np.zeros((len(t), 4, 4))
+        out[:, :3, :3] = quaternions_to_rows(np.array(self._sample(i, "rotation", [0, 0, 0, 1]))) \
+            * self._sample(i, "scale", [1, 1, 1])[:, :, None]
+        out[:, 3, :3] = self._sample(i, "translation", [0, 0, 0])
+        out[:, 3, 3] = 1.0
+        return out
+
+    def world(self, i: int) -> np.ndarray:
+        cache, parents = self.cache, self.parents
+        chain = []  # up to the nearest ancestor already composed (iteratively: any depth)
+        while i not in cache:
+            chain.append(i)
+            if i not in parents:
+                break
+            i = parents[i]
+        for k in reversed(chain):
+            m = self.local(k)
+            cache[k] = np.matmul(m, cache[parents[k]]) if k in parents else m
+        return cache[chain[0]] if chain else cache[i]
 
 
 def _slerp_at(kt, kq, t):

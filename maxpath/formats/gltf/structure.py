@@ -10,7 +10,7 @@ roots in the scenes, at most ``max_depth`` levels deep) and maxpath's own record
 from __future__ import annotations
 
 import math
-from typing import Dict, List, Optional
+from typing import Any, Callable, Dict, List, NoReturn, Optional
 
 from ...errors import MaxpathError
 from ...options import MAX_SAMPLES_PER_OBJECT
@@ -33,144 +33,176 @@ class Problem(MaxpathError):
     pass
 
 
-def _is_int(v) -> bool:
+def _is_int(v: Any) -> bool:
     return isinstance(v, int) and not isinstance(v, bool)
 
 
-def _number(v) -> bool:
+def _number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 MAX_DEPTH = 1000  # levels of parents in a file maxpath reads (the scenes' --max-depth default)
 
 
-def check_document(doc: dict, path: str, max_depth: int = MAX_DEPTH) -> None:
+Doc = Dict[str, Any]  # a glTF document (JSON), or one of its objects
+Fail = Callable[[str, str], NoReturn]
+
+
+def check_document(doc: Doc, path: str, max_depth: int = MAX_DEPTH) -> None:
     """Raise one-line :class:`MaxpathError` for the first structural problem of ``doc``."""
-    def fail(where: str, what: str):
-        raise Problem(f"{path}: cannot read as glTF: {where}: {what}")
-
-    sizes: Dict[str, int] = {}
-    for key in ARRAYS:
-        value = doc.get(key, [])
-        if not isinstance(value, list) or not all(isinstance(x, dict) for x in value):
-            fail(key, "expected an array of objects")
-        sizes[key] = len(value)
-
-    def index(where: str, v, array: str, optional: bool = True):
-        if v is None and optional:
-            return
-        if not _is_int(v) or not 0 <= v < sizes[array]:
-            if not sizes[array]:
-                fail(where, f"points into {array}, but the file has none")
-            fail(where, f"expected an index into {array} (0 to {sizes[array] - 1}), got {v!r}"[:200])
-
-    nodes: List[dict] = doc.get("nodes", [])
-    parent: Dict[int, int] = {}
-    for i, node in enumerate(nodes):
-        where = f"nodes[{i}]"
-        if "name" in node and not isinstance(node["name"], str):
-            fail(where + ".name", "expected a string")
-        extras = node.get("extras")
-        if extras is not None and (not isinstance(extras, dict)
-                                   or not isinstance(extras.get("maxpath", {}), dict)):
-            fail(where + ".extras", "expected an object (and its maxpath an object)")
-        for field, array in NODE_INDICES:
-            index(f"{where}.{field}", node.get(field), array)
-        for field, n in TRANSFORMS:
-            if field in node:
-                v = node[field]
-                if not isinstance(v, list) or len(v) != n or not all(_number(x) for x in v):
-                    fail(f"{where}.{field}", f"expected {n} finite numbers")
-        children = node.get("children", [])
-        if not isinstance(children, list):
-            fail(f"{where}.children", "expected an array of node indices")
-        for c in children:
-            index(f"{where}.children", c, "nodes", optional=False)
-            if c == i:
-                fail(f"{where}.children", "the node is its own child (a cycle)")
-            if c in parent:
-                fail(f"{where}.children", f"node {c} already has the parent {parent[c]} (glTF nodes "
-                     "have one parent at most)")
-            parent[c] = i
-    _check_forest(nodes, parent, fail, max_depth)
-
-    scenes = doc.get("scenes", [])
-    for s, scene in enumerate(scenes):
-        roots = scene.get("nodes", [])
-        if not isinstance(roots, list):
-            fail(f"scenes[{s}].nodes", "expected an array of node indices")
-        if len(set(map(repr, roots))) != len(roots):
-            fail(f"scenes[{s}].nodes", "a root is listed twice")
-        for r in roots:
-            index(f"scenes[{s}].nodes", r, "nodes", optional=False)
-            if r in parent:
-                fail(f"scenes[{s}].nodes", f"node {r} is a root of the scene but the child of "
-                     f"node {parent[r]}")
-    if "scene" in doc:
-        index("scene", doc["scene"], "scenes", optional=False)
-
-    for i, b in enumerate(doc.get("buffers", [])):
-        if not _is_int(b.get("byteLength")) or b["byteLength"] < 0:
-            fail(f"buffers[{i}].byteLength", "expected a non-negative integer")
-    buffers, views = doc.get("buffers", []), doc.get("bufferViews", [])
-    for i, v in enumerate(views):
-        index(f"bufferViews[{i}].buffer", v.get("buffer"), "buffers", optional=False)
-        if not _is_int(v.get("byteLength")):
-            fail(f"bufferViews[{i}].byteLength", "expected a non-negative integer")
-        for field in ("byteOffset", "byteLength", "byteStride"):
-            if field in v and (not _is_int(v[field]) or v[field] < 0):
-                fail(f"bufferViews[{i}].{field}", "expected a non-negative integer")
-        if v.get("byteOffset", 0) + v["byteLength"] > buffers[v["buffer"]]["byteLength"]:
-            fail(f"bufferViews[{i}]", f"reaches past the end of buffer {v['buffer']}")
-    for i, a in enumerate(doc.get("accessors", [])):
-        index(f"accessors[{i}].bufferView", a.get("bufferView"), "bufferViews")
-        if not _is_int(a.get("count")) or not 0 <= a["count"] <= MAX_COUNT:
-            fail(f"accessors[{i}].count", f"expected an integer from 0 to {MAX_COUNT}")
-        if a.get("componentType") not in COMPONENT_TYPES:
-            fail(f"accessors[{i}].componentType", f"expected one of {', '.join(map(str, COMPONENT_TYPES))}")
-        if a.get("type") not in ACCESSOR_TYPES:
-            fail(f"accessors[{i}].type", f"expected one of {', '.join(ACCESSOR_TYPES)}")
-        if "byteOffset" in a and (not _is_int(a["byteOffset"]) or a["byteOffset"] < 0):
-            fail(f"accessors[{i}].byteOffset", "expected a non-negative integer")
-        if a.get("bufferView") is not None and a["count"]:
-            view = views[a["bufferView"]]
-            item = _ITEM_BYTES[a["componentType"]] * _COMPONENTS[a["type"]]
-            stride = view.get("byteStride") or item
-            if a.get("byteOffset", 0) + stride * (a["count"] - 1) + item > view["byteLength"]:
-                fail(f"accessors[{i}]", f"its {a['count']:,} elements reach past the end of buffer "
-                     f"view {a['bufferView']}")
-
-    for k, anim in enumerate(doc.get("animations", [])):
-        where = f"animations[{k}]"
-        samplers, channels = anim.get("samplers", []), anim.get("channels", [])
-        if not isinstance(samplers, list) or not all(isinstance(s, dict) for s in samplers):
-            fail(f"{where}.samplers", "expected an array of objects")
-        if not isinstance(channels, list) or not all(isinstance(c, dict) for c in channels):
-            fail(f"{where}.channels", "expected an array of objects")
-        for s, smp in enumerate(samplers):
-            for field in ("input", "output"):
-                index(f"{where}.samplers[{s}].{field}", smp.get(field), "accessors", optional=False)
-        for c, ch in enumerate(channels):
-            if not _is_int(ch.get("sampler")) or not 0 <= ch["sampler"] < len(samplers):
-                fail(f"{where}.channels[{c}].sampler", f"expected an index into its samplers, got "
-                     f"{ch.get('sampler')!r}"[:200])
-            target = ch.get("target")
-            if not isinstance(target, dict) or not isinstance(target.get("path"), str):
-                fail(f"{where}.channels[{c}].target", "expected an object with a path")
-            index(f"{where}.channels[{c}].target.node", target.get("node"), "nodes")
-        extras = anim.get("extras")
-        if extras is not None and not isinstance(extras, dict):
-            fail(f"{where}.extras", "expected an object")
-        if isinstance(extras, dict) and "maxpath" in extras:
-            check_record(extras["maxpath"], f"{where}.extras.maxpath", fail)
+    check = _Checker(doc, path)
+    parent = check.nodes()
+    _check_forest(doc.get("nodes", []), parent, check.fail, max_depth)
+    check.scenes(parent)
+    check.buffers()
+    check.accessors()
+    check.animations()
     asset = doc.get("asset", {})
     if not isinstance(asset, dict):
-        fail("asset", "expected an object")
+        check.fail("asset", "expected an object")
     if isinstance(asset.get("extras"), dict) and "maxpath" in asset["extras"]:
-        check_record(asset["extras"]["maxpath"], "asset.extras.maxpath", fail)
+        check_record(asset["extras"]["maxpath"], "asset.extras.maxpath", check.fail)
 
 
-def _check_forest(nodes: List[dict], parent: Dict[int, int], fail, max_depth: int) -> None:
+class _Checker:
+    """The checks of one document, section by section, in the order they are made."""
+
+    def __init__(self, doc: Doc, path: str):
+        self.doc, self.path = doc, path
+        self.sizes: Dict[str, int] = {}
+        for key in ARRAYS:
+            value = doc.get(key, [])
+            if not isinstance(value, list) or not all(isinstance(x, dict) for x in value):
+                self.fail(key, "expected an array of objects")
+            self.sizes[key] = len(value)
+
+    def fail(self, where: str, what: str) -> NoReturn:
+        raise Problem(f"{self.path}: cannot read as glTF: {where}: {what}")
+
+    def index(self, where: str, v: Any, array: str, optional: bool = True) -> None:
+        if v is None and optional:
+            return
+        size = self.sizes[array]
+        if not _is_int(v) or not 0 <= v < size:
+            if not size:
+                self.fail(where, f"points into {array}, but the file has none")
+            self.fail(where, f"expected an index into {array} (0 to {size - 1}), got {v!r}"[:200])
+
+    def nodes(self) -> Dict[int, int]:
+        """Each node's fields and children; returns each child's parent."""
+        parent: Dict[int, int] = {}
+        for i, node in enumerate(self.doc.get("nodes", [])):
+            where = f"nodes[{i}]"
+            if "name" in node and not isinstance(node["name"], str):
+                self.fail(where + ".name", "expected a string")
+            extras = node.get("extras")
+            if extras is not None and (not isinstance(extras, dict)
+                                       or not isinstance(extras.get("maxpath", {}), dict)):
+                self.fail(where + ".extras", "expected an object (and its maxpath an object)")
+            for field, array in NODE_INDICES:
+                self.index(f"{where}.{field}", node.get(field), array)
+            for field, n in TRANSFORMS:
+                if field in node:
+                    v = node[field]
+                    if not isinstance(v, list) or len(v) != n or not all(_number(x) for x in v):
+                        self.fail(f"{where}.{field}", f"expected {n} finite numbers")
+            self._children(i, node.get("children", []), parent)
+        return parent
+
+    def _children(self, i: int, children: Any, parent: Dict[int, int]) -> None:
+        where = f"nodes[{i}].children"
+        if not isinstance(children, list):
+            self.fail(where, "expected an array of node indices")
+        for c in children:
+            self.index(where, c, "nodes", optional=False)
+            if c == i:
+                self.fail(where, "the node is its own child (a cycle)")
+            if c in parent:
+                self.fail(where, f"node {c} already has the parent {parent[c]} (glTF nodes "
+                          "have one parent at most)")
+            parent[c] = i
+
+    def scenes(self, parent: Dict[int, int]) -> None:
+        for s, scene in enumerate(self.doc.get("scenes", [])):
+            roots = scene.get("nodes", [])
+            if not isinstance(roots, list):
+                self.fail(f"scenes[{s}].nodes", "expected an array of node indices")
+            if len(set(map(repr, roots))) != len(roots):
+                self.fail(f"scenes[{s}].nodes", "a root is listed twice")
+            for r in roots:
+                self.index(f"scenes[{s}].nodes", r, "nodes", optional=False)
+                if r in parent:
+                    self.fail(f"scenes[{s}].nodes", f"node {r} is a root of the scene but the child of "
+                              f"node {parent[r]}")
+        if "scene" in self.doc:
+            self.index("scene", self.doc["scene"], "scenes", optional=False)
+
+    def buffers(self) -> None:
+        for i, b in enumerate(self.doc.get("buffers", [])):
+            if not _is_int(b.get("byteLength")) or b["byteLength"] < 0:
+                self.fail(f"buffers[{i}].byteLength", "expected a non-negative integer")
+        buffers = self.doc.get("buffers", [])
+        for i, v in enumerate(self.doc.get("bufferViews", [])):
+            self.index(f"bufferViews[{i}].buffer", v.get("buffer"), "buffers", optional=False)
+            if not _is_int(v.get("byteLength")):
+                self.fail(f"bufferViews[{i}].byteLength", "expected a non-negative integer")
+            for field in ("byteOffset", "byteLength", "byteStride"):
+                if field in v and (not _is_int(v[field]) or v[field] < 0):
+                    self.fail(f"bufferViews[{i}].{field}", "expected a non-negative integer")
+            if v.get("byteOffset", 0) + v["byteLength"] > buffers[v["buffer"]]["byteLength"]:
+                self.fail(f"bufferViews[{i}]", f"reaches past the end of buffer {v['buffer']}")
+
+    def accessors(self) -> None:
+        views = self.doc.get("bufferViews", [])
+        for i, a in enumerate(self.doc.get("accessors", [])):
+            self.index(f"accessors[{i}].bufferView", a.get("bufferView"), "bufferViews")
+            if not _is_int(a.get("count")) or not 0 <= a["count"] <= MAX_COUNT:
+                self.fail(f"accessors[{i}].count", f"expected an integer from 0 to {MAX_COUNT}")
+            if a.get("componentType") not in COMPONENT_TYPES:
+                self.fail(f"accessors[{i}].componentType",
+                          f"expected one of {', '.join(map(str, COMPONENT_TYPES))}")
+            if a.get("type") not in ACCESSOR_TYPES:
+                self.fail(f"accessors[{i}].type", f"expected one of {', '.join(ACCESSOR_TYPES)}")
+            if "byteOffset" in a and (not _is_int(a["byteOffset"]) or a["byteOffset"] < 0):
+                self.fail(f"accessors[{i}].byteOffset", "expected a non-negative integer")
+            if a.get("bufferView") is not None and a["count"]:
+                view = views[a["bufferView"]]
+                item = _ITEM_BYTES[a["componentType"]] * _COMPONENTS[a["type"]]
+                stride = view.get("byteStride") or item
+                if a.get("byteOffset", 0) + stride * (a["count"] - 1) + item > view["byteLength"]:
+                    self.fail(f"accessors[{i}]", f"its {a['count']:,} elements reach past the end of "
+                              f"buffer view {a['bufferView']}")
+
+    def animations(self) -> None:
+        for k, anim in enumerate(self.doc.get("animations", [])):
+            where = f"animations[{k}]"
+            samplers, channels = anim.get("samplers", []), anim.get("channels", [])
+            if not isinstance(samplers, list) or not all(isinstance(s, dict) for s in samplers):
+                self.fail(f"{where}.samplers", "expected an array of objects")
+            if not isinstance(channels, list) or not all(isinstance(c, dict) for c in channels):
+                self.fail(f"{where}.channels", "expected an array of objects")
+            for s, smp in enumerate(samplers):
+                for field in ("input", "output"):
+                    self.index(f"{where}.samplers[{s}].{field}", smp.get(field), "accessors", optional=False)
+            for c, ch in enumerate(channels):
+                self._channel(f"{where}.channels[{c}]", ch, len(samplers))
+            extras = anim.get("extras")
+            if extras is not None and not isinstance(extras, dict):
+                self.fail(f"{where}.extras", "expected an object")
+            if isinstance(extras, dict) and "maxpath" in extras:
+                check_record(extras["maxpath"], f"{where}.extras.maxpath", self.fail)
+
+    def _channel(self, where: str, ch: Doc, samplers: int) -> None:
+        if not _is_int(ch.get("sampler")) or not 0 <= ch["sampler"] < samplers:
+            self.fail(f"{where}.sampler", f"expected an index into its samplers, got "
+                      f"{ch.get('sampler')!r}"[:200])
+        target = ch.get("target")
+        if not isinstance(target, dict) or not isinstance(target.get("path"), str):
+            self.fail(f"{where}.target", "expected an object with a path")
+        self.index(f"{where}.target.node", target.get("node"), "nodes")
+
+
+def _check_forest(nodes: List[Doc], parent: Dict[int, int], fail: Fail, max_depth: int) -> None:
     """With one parent each, the nodes are trees exactly when every node is reached from a
     node without a parent; depth is counted on the way, iteratively (any depth, linear)."""
     depth: Dict[int, int] = {}
@@ -189,7 +221,7 @@ def _check_forest(nodes: List[dict], parent: Dict[int, int], fail, max_depth: in
         fail("nodes", f"the children form a cycle (nodes {shown})")
 
 
-def check_record(rec, where: str, fail) -> None:
+def check_record(rec: Any, where: str, fail: Fail) -> None:
     """maxpath's record of a bake (``extras.maxpath``): the sampling it claims is sane."""
     if not isinstance(rec, dict):
         fail(where, "expected an object")

@@ -8,6 +8,7 @@ mode. The Khronos validator and three.js check the files in the test suite.
 from __future__ import annotations
 
 import os
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 
@@ -48,29 +49,12 @@ def build(data: BakeData, options, bin_uri=None):
         ext = _extent_of(data)
         meshes.append(_marker_mesh(b, max(ext * 0.05, 1e-3)))
         marker = 0
-    index = {}
-    for i, obj in enumerate(data.nodes):
-        node: dict = {"name": obj.name, **rest_pose(obj), "extras": {"maxpath": {"role": obj.kind}}}
-        if marker is not None and obj.kind in ("object", "computed"):
-            node["mesh"] = marker
-        if obj.camera is not None:
-            node["camera"] = len(cameras)
-            cameras.append(_camera(obj))
-        nodes.append(node)
-        index[i] = len(nodes) - 1
-        parent = 0 if obj.parent is None else index[obj.parent]
-        nodes[parent].setdefault("children", []).append(index[i])
+    index = _add_nodes(data, nodes, cameras, marker)
     scene = scene_record(data.scene_frames, data.scene_fps)
     cams = {index[i]: nodes[index[i]]["camera"] for i, n in enumerate(data.nodes) if n.camera is not None}
     animation = add_animation(b, [(index[i], n) for i, n in enumerate(data.nodes)], data.frames, data.fps,
                               scene=scene, cameras=cams)
-    for path in data.paths:
-        pa = b.add(path.polyline.astype(np.float32), "VEC3", target=ARRAY_BUFFER, minmax=True)
-        meshes.append({"name": path.name, "primitives": [{"attributes": {"POSITION": pa},
-                                                          "mode": LINE_STRIP, "material": 0}]})
-        nodes.append({"name": path.name, "mesh": len(meshes) - 1,
-                      "extras": {"maxpath": {"role": "path"}}})
-        nodes[0]["children"].append(len(nodes) - 1)
+    _add_paths(data, b, nodes, meshes)
     blob = b.blob()
     src = os.path.basename(data.source_file) if data.source_file else "scene"
     doc = {
@@ -105,6 +89,37 @@ def build(data: BakeData, options, bin_uri=None):
     return doc, blob
 
 
+def _add_nodes(data: BakeData, nodes: List[Dict[str, Any]], cameras: List[Dict[str, Any]],
+               marker: Optional[int]) -> Dict[int, int]:
+    """The baked nodes nested under World (``nodes[0]``), their cameras into ``cameras``;
+    returns each baked node's index among the glTF nodes."""
+    index = {}
+    for i, obj in enumerate(data.nodes):
+        node: Dict[str, Any] = {"name": obj.name, **rest_pose(obj), "extras": {"maxpath": {"role": obj.kind}}}
+        if marker is not None and obj.kind in ("object", "computed"):
+            node["mesh"] = marker
+        if obj.camera is not None:
+            node["camera"] = len(cameras)
+            cameras.append(_camera(obj))
+        nodes.append(node)
+        index[i] = len(nodes) - 1
+        parent = 0 if obj.parent is None else index[obj.parent]
+        nodes[parent].setdefault("children", []).append(index[i])
+    return index
+
+
+def _add_paths(data: BakeData, b: BinaryBuilder, nodes: List[Dict[str, Any]],
+               meshes: List[Dict[str, Any]]) -> None:
+    """The path shapes as line strips (output.md), each a node under World."""
+    for path in data.paths:
+        pa = b.add(path.polyline.astype(np.float32), "VEC3", target=ARRAY_BUFFER, minmax=True)
+        meshes.append({"name": path.name, "primitives": [{"attributes": {"POSITION": pa},
+                                                          "mode": LINE_STRIP, "material": 0}]})
+        nodes.append({"name": path.name, "mesh": len(meshes) - 1,
+                      "extras": {"maxpath": {"role": "path"}}})
+        nodes[0]["children"].append(len(nodes) - 1)
+
+
 def _camera(node) -> dict:
     """A perspective camera (output.md): yfov at the first baked frame, clipping in meters."""
     cam = node.camera
@@ -121,16 +136,16 @@ def _extent_of(data: BakeData) -> float:
     return float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0)))
 
 
-def write(data: BakeData, target: str, fmt: str, options) -> None:
+def write(data: BakeData, target: str, ext: str, options) -> None:
     embed = options.for_format(GltfOptions).embed
-    side = None if fmt == "glb" or embed else side_bin(target)
+    side = None if ext == "glb" or embed else side_bin(target)
     doc, blob = build(data, options, bin_uri=None if side is None else os.path.basename(side))
-    save(doc, blob, target, fmt, side)
+    save(doc, blob, target, ext, side)
 
 
-def to_bytes(data: BakeData, fmt: str, options) -> bytes:
+def to_bytes(data: BakeData, ext: str, options) -> bytes:
     """The .glb ``write`` would save, built in memory (``maxpath view`` embeds it in its page)."""
-    if fmt != "glb":
-        raise ValueError(f"only a .glb is built in memory, not a .{fmt}")
+    if ext != "glb":
+        raise ValueError(f"only a .glb is built in memory, not a .{ext}")
     doc, blob = build(data, options)
     return b"".join(glb_parts(doc, blob))

@@ -186,10 +186,10 @@ def write_clipped(chunks: Iterator[BakeData], target: str, tmp_top: str, options
         raise
 
 
-def write_chunks(chunks, target: str, fmt: str, options, frames: np.ndarray) -> None:
+def write_chunks(chunks, target: str, ext: str, options, frames: np.ndarray) -> None:
     """A long bake as value clips (clips.py): ``chunks`` yields each chunk's BakeData."""
     with atomic_outputs(target) as (tmp,):
-        if fmt == "usdz":
+        if ext == "usdz":
             workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
             try:
                 inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")

@@ -1,7 +1,7 @@
 """USD files read back as tracks (``maxpath diff``, the tests): composed by pxr as any client."""
 from __future__ import annotations
 
-from typing import Optional
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 from pxr import Sdf, Usd, UsdGeom
@@ -18,6 +18,34 @@ def _cache(caches: dict, t: float):
     return caches[t]
 
 
+def _marked(stage: Usd.Stage, meta: Dict[str, Any]) -> Tuple[List[Usd.Prim], Dict[Usd.Prim, str]]:
+    """(the prims maxpath wrote, the 3ds Max name of each an override layer names)."""
+    names: Dict[Usd.Prim, str] = {}  # prim -> the 3ds Max name
+    if meta.get("mode") == "over" and isinstance(meta.get("prims"), dict):
+        # an override layer: only the prims maxpath wrote, under their 3ds Max names
+        marked = []
+        for prim_path, name in meta["prims"].items():
+            prim = stage.GetPrimAtPath(str(prim_path)) if Sdf.Path.IsValidPathString(str(prim_path)) else None
+            if prim:
+                marked.append(prim)
+                names[prim] = str(name)
+        return marked, names
+    roles = ("object", "computed")
+    return [p for p in stage.Traverse() if p.GetCustomDataByKey("maxpath:role") in roles], names
+
+
+def _layer_times(stage: Usd.Stage, marked: List[Usd.Prim], sampling: Optional[Dict[str, Any]]) -> List[float]:
+    """The time codes maxpath wrote: as its record says, else every sample of the marked prims'
+    ops and the stage's ends (none for a file maxpath did not write)."""
+    if marked and sampling:
+        return [float(sampling["first"] + sampling["step"] * i) for i in range(int(sampling["count"]))]
+    if marked:
+        return sorted({t for p in marked for op in UsdGeom.Xformable(p).GetOrderedXformOps()
+                       for t in op.GetAttr().GetTimeSamples()}
+                      | {stage.GetStartTimeCode(), stage.GetEndTimeCode()})
+    return []
+
+
 def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
     """A baked (or any) USD file as tracks in 3ds Max's basis (Z up) and the stage's units.
 
@@ -28,29 +56,12 @@ def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
     stage = open_stage(path, "", found)
     basis = OutputBasis(UsdGeom.GetStageUpAxis(stage).lower(), False, 1.0)
     meta = maxpath_record(stage, path)
-    names: dict = {}  # prim -> the 3ds Max name
-    if meta.get("mode") == "over" and isinstance(meta.get("prims"), dict):
-        # an override layer: only the prims maxpath wrote, under their 3ds Max names
-        marked = []
-        for prim_path, name in meta["prims"].items():
-            prim = stage.GetPrimAtPath(str(prim_path)) if Sdf.Path.IsValidPathString(str(prim_path)) else None
-            if prim:
-                marked.append(prim)
-                names[prim] = str(name)
-    else:
-        marked = [p for p in stage.Traverse()
-                  if p.GetCustomDataByKey("maxpath:role") in ("object", "computed")]
+    marked, names = _marked(stage, meta)
     sampling = meta.get("sampling")
     sampling = sampling if isinstance(sampling, dict) else None
     scene = sampling.get("scene") if sampling else None
     scene = scene if isinstance(scene, dict) and {"first", "step", "fps"} <= set(scene) else None
-    layer_times: list = []
-    if marked and sampling:
-        layer_times = [float(sampling["first"] + sampling["step"] * i) for i in range(int(sampling["count"]))]
-    elif marked:
-        layer_times = sorted({t for p in marked for op in UsdGeom.Xformable(p).GetOrderedXformOps()
-                              for t in op.GetAttr().GetTimeSamples()}
-                             | {stage.GetStartTimeCode(), stage.GetEndTimeCode()})
+    layer_times = _layer_times(stage, marked, sampling)
     rate = stage.GetTimeCodesPerSecond()
     to_scene = None  # time code -> the scene frame it is (the file records the mapping)
     if scene is not None and sampling and float(sampling.get("step") or 0) != 0:

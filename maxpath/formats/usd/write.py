@@ -288,10 +288,10 @@ def _bezier_vertices(controls: np.ndarray, closed: bool) -> np.ndarray:
     return np.concatenate([body, controls[:, -1:, 3]], axis=1)
 
 
-def write(data: BakeData, target: str, fmt: str, options) -> None:
+def write(data: BakeData, target: str, ext: str, options) -> None:
     """Write a .usda/.usdc/.usdz atomically (temporary file beside the target, then rename)."""
     with atomic_outputs(target) as (tmp,):
-        if fmt == "usdz":
+        if ext == "usdz":
             workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
             try:
                 inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
