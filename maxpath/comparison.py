@@ -182,6 +182,15 @@ def _match(fa: np.ndarray, fb: np.ndarray, tol: float = FRAME_MATCH):
     return ia, ib, fa[~hit].tolist(), fb[only_b].tolist()
 
 
+def _beyond(frames: List[float], other: np.ndarray, tol: float) -> int:
+    """How many of ``frames`` lie beyond ``other``'s range by more than ``tol`` (all of them when
+    it has none): its ends found once, the frames counted in one pass."""
+    if len(other) == 0:
+        return len(frames)
+    f = np.asarray(frames, dtype=float)
+    return int(np.count_nonzero((f < other.min() - tol) | (f > other.max() + tol)))
+
+
 def _near(frames: np.ndarray, wanted: np.ndarray, tol: float) -> np.ndarray:
     """Indices of ``frames`` within ``tol`` of some wanted frame: sorted search, linear memory."""
     if len(wanted) == 0 or len(frames) == 0:
@@ -224,10 +233,7 @@ def compare(a: TrackSet, b: TrackSet, pos_tol: float = DEFAULT_POS_TOL,
         bad = np.flatnonzero((pe > pos_tol) | (re > rot_tol_deg))
         wp = float(track_a.frames[ia[int(np.argmax(pe))]]) if len(pe) else None
         wr = float(track_a.frames[ia[int(np.argmax(re))]]) if len(re) else None
-        outside = sum(1 for f in only_a if len(track_b.frames) == 0 or f < track_b.frames.min() - tol
-                      or f > track_b.frames.max() + tol)
-        outside += sum(1 for f in only_b if len(track_a.frames) == 0 or f < track_a.frames.min() - tol
-                       or f > track_a.frames.max() + tol)
+        outside = _beyond(only_a, track_b.frames, tol) + _beyond(only_b, track_a.frames, tol)
         objects.append(ObjectDiff(name, len(ia), float(pe.max()) if len(pe) else 0.0,
                                   float(re.max()) if len(re) else 0.0,
                                   float(track_a.frames[ia[bad[0]]]) if len(bad) else None, only_a, only_b,

@@ -28,6 +28,9 @@ class Limits:
     max_depth: int = opt(1_000, "Refuse scenes whose hierarchy is more levels of parents deep "
                          "(USD and glTF files maxpath reads are held to 1,000).", cli="--max-depth")
     max_objects: int = 100_000
+    # layers of one Position or Rotation List: each is evaluated on its own, and 3ds Max's list
+    # controllers hold a handful (a list of 2 x 10^5 layers took minutes per chunk of frames)
+    max_layers: int = 1_000
 
 
 # Samples per object a bake may have by default (--max-frames), and so the most frames a

@@ -1,7 +1,11 @@
-"""Hostile scene text (issue 35, classes 7 and 9): a NaN or Infinity literal is refused at its
-line and column; a lone surrogate escape (half a UTF-16 pair: not a character) is refused at its
-JSON pointer, whatever string holds it, before any output or message could fail on it."""
+"""Hostile scene text (issue 35, classes 7, 9, 11, 12 and 14): a NaN or Infinity literal is
+refused at its line and column; a lone surrogate escape (half a UTF-16 pair: not a character) is
+refused at its JSON pointer, whatever string holds it; an XML attribute naming a list field is
+refused where it is, in strict and lenient mode; an XML error names the other place it quotes as
+an element; version 4 XML reads the anchor word, earlier versions name the version it needs."""
 from __future__ import annotations
+
+import os
 
 import pytest
 
@@ -43,3 +47,65 @@ def test_a_lone_surrogate_is_refused_at_its_pointer(tmp_path, name, pointer):
 def test_a_surrogate_pair_is_one_character_and_reads():
     scene = loads_scene(text(name='"Box\\ud83d\\ude00"'), file="s.json")
     assert scene.objects[0].name == "Box\U0001f600"
+
+
+# --- XML (classes 11, 12 and 14) -----------------------------------------------------------------
+
+PATROL = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "samples",
+                      "patrol_line_segments.xml")
+with open(PATROL, encoding="utf-8") as _fh:
+    XML = _fh.read()
+
+
+def xml(*edits):
+    text = XML
+    for old, new in edits:
+        assert old in text
+        text = text.replace(old, new, 1)
+    return text.encode()
+
+
+@pytest.mark.parametrize("old, new, where, expected", [
+    ('<path shape="PatrolRoute" weight="50"/>', '<path shape="PatrolRoute" weight="50" keys="2"/>',
+     "/maxpath/object[1]/path_constraint[1]/path[1]@keys", "keys= is not an attribute: keys are written as "
+                                                          "<key> child elements"),
+    ('<path_constraint follow', '<path_constraint paths="3" follow',
+     "/maxpath/object[1]/path_constraint[1]@paths", "paths= is not an attribute"),
+    ('<maxpath version="1">', '<maxpath version="1" objects="2">', "/maxpath@objects",
+     "objects= is not an attribute"),
+    ('<object name="Guard">', '<object name="Guard" anchors="1">', "/maxpath/object[1]@anchors",
+     "anchors= is not an attribute"),
+])
+@pytest.mark.parametrize("strict", [True, False])
+def test_an_attribute_naming_a_list_is_refused_where_it_is(old, new, where, expected, strict):
+    with pytest.raises(SceneError) as e:
+        loads_scene(xml((old, new)), file="s.xml", strict=strict)
+    assert e.value.location == where and expected in e.value.message
+
+
+def test_a_list_attribute_inside_a_position_list_is_refused():
+    rig = (' <object name="Box">\n  <position_list average="false" layers="3">\n'
+           '   <layer weight="100"><position type="xyz"/></layer>\n  </position_list>\n </object>\n')
+    text = XML.replace('version="1"', 'version="3"', 1).replace("</maxpath>", rig + "</maxpath>")
+    with pytest.raises(SceneError) as e:
+        loads_scene(text.encode(), file="s.xml")
+    assert e.value.location == "/maxpath/object[2]/position_list[1]@layers"
+    assert "layers= is not an attribute: layers are written as <layer> child elements" in e.value.message
+
+
+def test_an_xml_error_names_the_other_place_as_an_element():
+    twice = XML.replace("</maxpath>", XML[XML.index("  <shape"):XML.index("</shape>") + 8] + "\n</maxpath>")
+    with pytest.raises(SceneError) as e:
+        loads_scene(twice.encode(), file="s.xml")
+    assert "duplicate shape name 'PatrolRoute' (also at /maxpath/shape[1])" in e.value.message
+    assert "/shapes/" not in str(e.value)
+
+
+def test_version_4_xml_reads_an_anchor_word_and_earlier_versions_name_the_version():
+    anchor = '<anchor time="0">1 0 0 0 1 0 0 0 1 0 5 2</anchor>'
+    edits = [('<path_constraint follow', '<path_constraint relative="true" relative_offset="anchor" follow'),
+             ('<object name="Guard">', f'<object name="Guard">{anchor}')]
+    scene = loads_scene(xml(('<maxpath version="1">', '<maxpath version="4">'), *edits), file="s.xml")
+    assert scene.objects[0].name == "Guard"
+    with pytest.raises(SceneError, match="needs format version 4"):
+        loads_scene(xml(('<maxpath version="1">', '<maxpath version="3">'), *edits), file="s.xml")

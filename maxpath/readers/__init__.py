@@ -69,11 +69,11 @@ def loads_scene(data: bytes, fmt: str = "auto", file: Optional[str] = None, stri
             try:
                 return build_scene(tree, ctx, file)
             except SceneError as e:
-                raise SceneError(xml_wording(e.message), locate(e.location, locations)) from None
+                raise SceneError(xml_wording(e.message, locations), locate(e.location, locations)) from None
             finally:
                 if ctx.collect:
-                    ctx.collect[:] = [SceneError(xml_wording(x.message), locate(x.location, locations), label)
-                                      for x in ctx.collect]
+                    ctx.collect[:] = [SceneError(xml_wording(x.message, locations),
+                                                 locate(x.location, locations), label) for x in ctx.collect]
         return build_scene(parse_json(_decode(data)), ctx, file)
     except SceneError as e:
         raise e.with_file(label) from None

@@ -12,6 +12,7 @@ from defusedxml.ElementTree import fromstring
 from ..errors import SceneError
 from ..text import quote
 from .build import join
+from .build.fields import XML_ELEMENTS
 
 # Attribute types per element (everything else is text, which the builder checks): one table
 # per element, so that two elements may give one attribute name different meanings (the path
@@ -66,6 +67,14 @@ NUMBER_TEXT = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9
 INTEGER_TEXT = re.compile(r"[0-9]+")
 
 
+def misplaced(name: str, where: str) -> None:
+    """Refuse an attribute named as a list field: in XML those are child elements (one rule for
+    every element, strict or lenient, since no reading of the attribute is right)."""
+    if name in JSON_LISTS:
+        raise SceneError(f"{name}= is not an attribute: {name} are written as "
+                         f"{XML_ELEMENTS.get(name, '<' + name + '>')} child elements", where)
+
+
 class _Converter:
     def __init__(self):
         self.locations: Dict[str, str] = {}
@@ -104,8 +113,12 @@ class _Converter:
         return text
 
     def _attrs(self, el, path: str, table: Optional[Dict[str, str]] = None) -> dict:
-        """The element's attributes, typed by its table (default: the table of its tag)."""
+        """The element's attributes, typed by its table (default: the table of its tag). An
+        attribute that names a list field (``<position_list layers="3">``) is misplaced: lists
+        are child elements, and the attribute would be overwritten by them, or stand for them."""
         types = ATTRIBUTES.get(el.tag, {}) if table is None else table
+        for k in el.attrib:
+            misplaced(k, f"{path}@{k}")
         return {k: self._attr(types.get(k), v, f"{path}@{k}") for k, v in el.attrib.items()}
 
     def _matrix(self, text, where):
@@ -145,6 +158,7 @@ class _Converter:
             raise SceneError(f"expected the root element <maxpath>, got <{el.tag}>", f"/{el.tag}")
         tree: dict = {}
         for k, v in el.attrib.items():
+            misplaced(k, f"{path}@{k}")
             if k == "version":
                 tree["maxpath"] = int(v) if INTEGER_TEXT.fullmatch(v.strip()) else v
                 self.version = tree["maxpath"] if isinstance(tree["maxpath"], int) else 0
@@ -522,8 +536,16 @@ ITEM_ELEMENTS = {"path": "path", "key": "key", "knot": "knot", "spline": "spline
                  "vector": "v", "transform": "transform"}
 
 
-def xml_wording(message: str) -> str:
-    """The builder's JSON wording in XML terms: '1 path' is '1 <path> element'."""
+# a JSON pointer into a scene, as the builder's messages quote another place ("also at ...")
+_POINTER = re.compile(r"/(?:shapes|objects|nodes|units|time|source)(?:/[^\s(),:;]+)*")
+
+
+def xml_wording(message: str, locations: Optional[Dict[str, str]] = None) -> str:
+    """The builder's JSON wording in XML terms: '1 path' is '1 <path> element', and each JSON
+    pointer the message quotes (another place: "also at /objects/0") is that element's path."""
+    if locations is not None:
+        message = _POINTER.sub(lambda m: locate(m.group(0), locations), message)
+
     def element(m):
         tag = ITEM_ELEMENTS.get(m.group(2))
         if tag is None:

@@ -98,7 +98,7 @@ def _position_layer(v, ptr, ctx, tb, shapes, time):
 
 def position_list(v, ptr, ctx, tb, shapes, time):
     f = Fields(v, ptr, ctx, ("average", "layers"), "a position_list object")
-    raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_keys, "layer")
+    raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_layers, "layer")
     layers = [guard(ctx, _position_layer, x, join(f.at("layers"), i), ctx, tb, shapes, time)
               for i, x in enumerate(raw)]
     if any(x is None for x in layers):
@@ -164,7 +164,7 @@ def _rotation_layer(v, ptr, ctx, tb, shapes, time):
 
 def rotation_list(v, ptr, ctx, tb, shapes, time):
     f = Fields(v, ptr, ctx, ("average", "layers"), "a rotation_list object")
-    raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_keys, "layer")
+    raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_layers, "layer")
     layers = [guard(ctx, _rotation_layer, x, join(f.at("layers"), i), ctx, tb, shapes, time)
               for i, x in enumerate(raw)]
     if any(x is None for x in layers):

@@ -1,0 +1,54 @@
+"""Large valid inputs (issue 35, class 5): each within a minute, or a documented limit refused up
+front. A list of more layers than Limits.max_layers is refused at its pointer before any work;
+comparing tracks of 2 x 10^5 unmatched frames is linear (each side's range found once)."""
+from __future__ import annotations
+
+import copy
+import json
+import os
+import time
+
+import numpy as np
+import pytest
+
+from maxpath.comparison import compare
+from maxpath.errors import SceneError
+from maxpath.options import Limits
+from maxpath.readers import loads_scene
+from maxpath.tracks import Track, TrackSet
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+with open(os.path.join(ROOT, "samples", "quickstart.json"), encoding="utf-8") as _fh:
+    QUICK = json.load(_fh)
+
+ROTATION = {"weight": 1, "rotation": {"type": "sampled", "start": 0, "step": 100,
+                                      "quaternions": [[0, 0, 0, 1], [0, 0, 0.01, 0.99995]]}}
+POSITION = {"weight": 1, "position": {"type": "xyz"}}
+
+
+@pytest.mark.parametrize("field, layer", [("rotation_list", ROTATION), ("position_list", POSITION)])
+def test_a_list_of_more_layers_than_the_limit_is_refused_up_front(field, layer):
+    d = copy.deepcopy(QUICK)
+    d["maxpath"] = 3
+    limit = Limits().max_layers
+    d["objects"][0][field] = {"layers": [layer] * (limit + 1)}
+    if field == "position_list":
+        del d["objects"][0]["path_constraint"]
+    with pytest.raises(SceneError) as e:
+        loads_scene(json.dumps(d).encode(), file="s.json")
+    assert e.value.location == f"/objects/0/{field}/layers"
+    assert f"too many layers: {limit + 1} (limit {limit})" in e.value.message
+    d["objects"][0][field] = {"layers": [layer] * limit}
+    assert loads_scene(json.dumps(d).encode(), file="s.json").objects[0].name == "Box001"
+
+
+def test_comparing_two_hundred_thousand_unmatched_frames_is_linear():
+    n = 200_000
+    eye = np.broadcast_to(np.eye(3), (n, 3, 3))
+    a = TrackSet("a", 1.0, {"o": Track(np.arange(n, dtype=float), np.zeros((n, 3)), eye)})
+    b = TrackSet("b", 1.0, {"o": Track(np.arange(n, dtype=float) + 0.5, np.zeros((n, 3)), eye)})
+    t0 = time.perf_counter()
+    o = compare(a, b).objects[0]
+    assert time.perf_counter() - t0 < 30  # a min and max per unmatched frame: 8 x 10^10 steps
+    assert (o.frames_compared, len(o.frames_only_in_a), len(o.frames_only_in_b)) == (0, n, n)
+    assert o.frames_outside_the_other == 2  # B's last frame past A's end, A's first before B's
