@@ -8,6 +8,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
+from .text import shown
 from .evaluation import evaluate
 from .formats import reader_for
 from .options import Limits
@@ -123,18 +124,18 @@ class DiffResult:
             first = "-" if o.first_frame_past_tolerance is None else f"{o.first_frame_past_tolerance:g}"
             wp = "-" if o.worst_position_frame is None else f"{o.worst_position_frame:g}"
             wr = "-" if o.worst_rotation_frame is None else f"{o.worst_rotation_frame:g}"
-            lines.append(f"{o.name:24} {o.frames_compared:7d} {o.max_position_error:13.6g} {wp:>9} "
+            lines.append(f"{shown(o.name):24} {o.frames_compared:7d} {o.max_position_error:13.6g} {wp:>9} "
                          f"{o.max_rotation_error_deg:11.6g}° {wr:>9} {o.frames_past_tolerance:8d}  {first}")
             for side, fr in (("A", o.frames_only_in_a), ("B", o.frames_only_in_b)):
                 if fr:
-                    shown = ", ".join(f"{f:g}" for f in fr[:10]) + (" ..." if len(fr) > 10 else "")
-                    lines.append(f"    {len(fr)} frames only in {side}: {shown}")
+                    listed = ", ".join(f"{f:g}" for f in fr[:10]) + (" ..." if len(fr) > 10 else "")
+                    lines.append(f"    {len(fr)} frames only in {side}: {listed}")
             if o.frames_outside_the_other:
                 lines.append(f"    {o.frames_outside_the_other} of them beyond the other side's "
                              "range: the bakes do not cover the same frames")
         for side, names in (("A", self.only_in_a), ("B", self.only_in_b)):
             for n in names:
-                lines.append(f"{n:24} only in {side}")
+                lines.append(f"{shown(n):24} only in {side}")
         lines += [c.line() for c in self.cameras]
         lines.append("same within tolerance" if self.ok else "DIFFERENT")
         return "\n".join(lines) + "\n"

@@ -112,6 +112,9 @@ def test_every_name_the_format_allows_round_trips(tmp_path, ext, name):
     code, out_text, err = cli("diff", out, path)
     assert code == 0, out_text + err
     assert "only in" not in out_text
+    rows = out_text.splitlines()  # A, B, tolerances, the header, one row per object, the verdict
+    plain = name.isprintable() and name.strip() == name and 0 < len(name) <= 80
+    assert len(rows) == 6 and rows[4].startswith((name if plain else quote(name)) + " "), rows
 
 
 def test_a_cycle_and_a_list_of_shapes_quote_each_member_and_count_the_rest(tmp_path):
