@@ -18,7 +18,7 @@ import numpy as np
 
 from .controllers import PerMember, RowError, Rows, Running, Worlds, position_kind, rotation_kind
 from .curves import stack_curves
-from .hierarchy import LocalScale, NodeTransform, sheared_samples_text
+from .sampled_tracks import LocalScale, NodeTransform, sheared_samples_text
 from .model import (INHERIT_ALL, Inherit, Node, PathConstraint, RotationValue, SampledMatrices,
                     SampledQuaternions, SampledVectors, SceneObject)
 from .controllers.vectors import VectorTrack

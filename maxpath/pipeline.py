@@ -33,9 +33,9 @@ from .formats import Format, check_options, format_for
 from .formats.base import ChunksDisagree
 from .model import Camera, Node, Scene, SceneObject
 from .options import BakeOptions
-from .paths import prepare_paths
+from .path_shapes import prepare_paths
 from .entity_groups import ChunkResult
-from .hierarchy import sheared_samples_text
+from .sampled_tracks import sheared_samples_text
 from .scheduler import DEFAULT_CHUNK, Evaluator
 from .steps import (AdaptOptions, ConvertOptions, NodeBake, NodeTracks, OutputRows, ReduceStep, WorldRows,
                     adapt, convert, hemispheres, reduce, relative)

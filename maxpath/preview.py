@@ -14,7 +14,7 @@ from .atomic import atomic_outputs, check_target
 from .curves import compile_curve
 from .errors import MaxpathError, UsageError
 from .evaluation import evaluate
-from .paths import prepare_paths
+from .path_shapes import prepare_paths
 from .timebase import Timebase
 
 AXIS_COLORS = ("#d62728", "#2ca02c", "#1f77b4")  # X red, Y green, Z blue, as in 3ds Max

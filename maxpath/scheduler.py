@@ -23,7 +23,7 @@ from .allocator import keep_freed_memory
 from .controllers import RowError, Rows, conditions
 from .diagnostics import Diagnostic
 from .errors import MaxpathError
-from .hierarchy import sheared_samples_text
+from .sampled_tracks import sheared_samples_text
 from .model import Node, PositionList, RotationValue, Scene
 from .entity_groups import (LEGACY_CONDITIONS, ChunkResult, Entity, Group, compile_group, depends_on,
                   group_key)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import threading
 from typing import Dict, Tuple
 
-from .hierarchy import NodeTransform
+from .sampled_tracks import NodeTransform
 from .model import Scene
 from .spline import PathCurve
 from .timebase import Timebase

@@ -17,7 +17,7 @@ PKG = os.path.join(ROOT, "maxpath")
 EVALUATOR = ["maxpath.timebase", "maxpath.model", "maxpath.curves", "maxpath.spline",
              "maxpath.controllers", "maxpath.controllers.path", "maxpath.controllers.rotation_value",
              "maxpath.entity_groups", "maxpath.tables", "maxpath.scheduler", "maxpath.timeline",
-             "maxpath.hierarchy", "maxpath.camera", "maxpath.rotations", "maxpath.diagnostics",
+             "maxpath.sampled_tracks", "maxpath.camera", "maxpath.rotations", "maxpath.diagnostics",
              "maxpath.evaluation", "maxpath.options", "maxpath.errors", "maxpath.worker",
              "maxpath.allocator"]
 

@@ -85,4 +85,4 @@ def test_the_sheared_samples_warning_is_worded_in_one_place():
     texts = [p for p in glob.glob(os.path.join(ROOT, "maxpath", "**", "*.py"), recursive=True)
              if "sheared transform samples" in Path(p).read_text(encoding="utf-8")
              or "sheared samples are" in Path(p).read_text(encoding="utf-8")]
-    assert [os.path.relpath(p, ROOT) for p in texts] == [os.path.join("maxpath", "hierarchy.py")]
+    assert [os.path.relpath(p, ROOT) for p in texts] == [os.path.join("maxpath", "sampled_tracks.py")]

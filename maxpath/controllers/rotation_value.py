@@ -7,7 +7,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..hierarchy import LocalRotation
+from ..sampled_tracks import LocalRotation
 from ..model import RotationValue, SampledQuaternions
 from ..rotations import quaternions_to_rows
 from .base import PerMember, Rows, Running, Worlds

@@ -10,7 +10,7 @@ import numpy as np
 
 from .base import PerMember
 from ..curves import stack_curves
-from ..hierarchy import LocalScale
+from ..sampled_tracks import LocalScale
 from ..model import SampledVectors, VectorCurves
 from ..timebase import Timebase
 
