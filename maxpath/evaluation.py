@@ -14,7 +14,7 @@ import numpy as np
 from .diagnostics import Diagnostic
 from .model import Scene
 from .scheduler import DEFAULT_CHUNK, Evaluator
-from .timeline import scene_frames
+from .timeline import sample_frames, scene_frames
 
 
 @dataclass(slots=True)  # a crowd creates one per object
@@ -96,8 +96,10 @@ def check(scene: Scene, frames: Optional[Union[Sequence[float], np.ndarray]] = N
     """Evaluate every object and computed node at the given frames (default: the scene's range)
     keeping nothing: what the evaluation refuses at a frame (a look-at on a singular matrix, a
     world transform that overflows) raises as it does in a bake, which evaluates the same rows.
-    Returns the evaluation's warnings. ``maxpath validate`` runs it on each scene that reads."""
-    at = scene_frames(scene) if frames is None else np.asarray(frames, dtype=np.float64)
+    Returns the evaluation's warnings. ``maxpath validate`` runs it on each scene that reads.
+    The default frames are the bake's (``timeline.sample_frames``): a range over the bake's
+    limit of samples per object is refused as the bake refuses it, before any allocation."""
+    at = sample_frames(scene) if frames is None else np.asarray(frames, dtype=np.float64)
     found: List[Diagnostic] = []
     for w in Evaluator(scene, at).stream(scene.computed_names(), lambda members, lo, hi, r: None):
         found += w

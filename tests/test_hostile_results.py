@@ -124,3 +124,13 @@ def test_validate_refuses_what_the_bake_refuses(tmp_path, make, expected):
 def test_validate_still_says_valid_for_the_samples():
     for name in ("quickstart.json", "car_with_wheels.json", "bobbing_boat.json"):
         assert validate_file(os.path.join(ROOT, "samples", name)) == []
+
+
+def test_validate_refuses_a_range_over_the_bake_s_limit_before_any_allocation(tmp_path):
+    d = copy.deepcopy(QUICK)
+    d["time"]["end"] = 1e12
+    path = write(tmp_path, d)
+    (problem,) = validate_file(str(path))
+    assert "1000000000001 samples per object is over the limit of 10000000" in str(problem)
+    code, out, _ = cli("validate", path)
+    assert code == 2 and "over the limit" in out
