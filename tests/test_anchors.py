@@ -518,3 +518,29 @@ def test_camera_reference_values_in_xml_and_their_refusals():
                                "reference": reference_at([0], fov=[45])}]))
     with pytest.raises(SceneError, match=r"every <transform> of a reference gives fov= or none does"):
         loads_scene(xml.replace(' fov="50"', "").encode(), "xml")
+
+
+# --- every bake reads the solved scene ---------------------------------------------------------------
+
+def test_a_version_4_scene_bakes_as_its_version_3_twin(tmp_path):
+    """The solve happens when the file is read, so a bake of the anchored scene is the bake of the
+    scene that gives the constants (USD and glTF; maxpath diff compares the two)."""
+    from click.testing import CliRunner
+    from maxpath.cli import main
+    layers = [{"look_at": {"targets": [{"node": "T"}], "relative": True, "relative_offset": q_about("y", 25)}},
+              {"rotation": q_about("z", 40), "weight": 60}]
+    obj = {"name": "Eye", "path_constraint": {"paths": [{"shape": "Road", "weight": weight_off_at(8)}],
+                                              "relative": True, "relative_offset": [0, 3, 1]},
+           "rotation_list": {"layers": layers}, "local_scale": [1, 2, 1]}
+    v3 = tree([obj], [{"name": "T", "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [30, 40, 5]]}], version=3)
+    v4 = scalar_anchors.anchor_tree(v3, {"Eye": [("path_constraint", "relative_offset"),
+                                                 ("rotation_list", "layers", 0, "look_at", "relative_offset")]}, [0, 4])
+    for name, t in (("v3", v3), ("v4", v4)):
+        (tmp_path / f"{name}.json").write_text(json.dumps(t))
+    for ext in ("usda", "gltf"):
+        for name in ("v3", "v4"):
+            r = CliRunner().invoke(main, ["bake", str(tmp_path / f"{name}.json"), "-o", str(tmp_path / f"{name}.{ext}")])
+            assert r.exit_code == 0, r.output
+        r = CliRunner().invoke(main, ["diff", str(tmp_path / f"v3.{ext}"), str(tmp_path / f"v4.{ext}"),
+                                      "--pos-tol", "1e-5", "--rot-tol-deg", "1e-4"])
+        assert r.exit_code == 0 and "same within tolerance" in r.output, r.output
