@@ -69,13 +69,32 @@ def check_target(target: str, inputs: Sequence[str] = (), what: str = "the input
         raise OutputError(f"{target}: not a regular file (a device or a pipe): refusing to write there")
 
 
+def missing_folders(folder: str) -> List[str]:
+    """The folders ``os.makedirs(folder)`` would create, outermost first; refused (OutputError)
+    when the nearest existing one is a file or cannot be written."""
+    missing = []
+    d = os.path.abspath(folder)
+    while not os.path.isdir(d):
+        if os.path.exists(d):
+            raise OutputError(f"{d} is a file, not a folder")
+        missing.append(d)
+        parent = os.path.dirname(d)
+        if parent == d:
+            break
+        d = parent
+    if missing and not os.access(d, os.W_OK | os.X_OK):
+        raise OutputError(f"cannot create {missing[-1]}: the folder {d} is not writable")
+    return missing[::-1]
+
+
 def check_report(report: str, option: str, sources: Sequence[str], globs: Sequence[str],
-                 protected: Sequence[str] = (), creates: str = "") -> None:
+                 protected: Sequence[str] = (), creates: bool = False) -> None:
     """A report is refused before any work when it would replace a file the run reads (an input
     scene, a self-test manifest, one of ``protected``: records, outputs), when a later run would
     read it as a scene (it matches the scene patterns under a source folder), or when its folder
-    is missing or unwritable (``creates``: the folder the run makes, e.g. batch's output folder,
-    is judged by the folder it will be made in)."""
+    is missing or unwritable. With ``creates`` a missing folder is made by the run (as batch
+    makes its output folder, e.g. a farm's ``/baked/reports``): it is judged by the nearest
+    folder that exists."""
     import fnmatch
 
     from .scene_files import scene_files
@@ -83,8 +102,14 @@ def check_report(report: str, option: str, sources: Sequence[str], globs: Sequen
     rep = os.path.abspath(report)
     folder = os.path.dirname(rep)
     try:
-        if creates and folder == os.path.abspath(creates) and not os.path.exists(folder):
-            check_target(folder, reads, "an input of this run")
+        if creates and not os.path.exists(folder):
+            try:
+                missing_folders(folder)
+            except OutputError as e:
+                raise OutputError(f"{report}: {e}") from None
+            for src in reads:
+                if src and same_file(src, rep):
+                    raise OutputError(f"{report}: refusing to overwrite an input of this run")
         else:
             check_target(report, reads, "an input of this run")
     except OutputError as e:

@@ -551,7 +551,7 @@ def renamed_groups(results: List[JobResult], this_run_only: bool = True) -> List
     """The outputs that keep their input's extension, once per collision (its sources and
     outputs together); by default only the collisions whose outputs were written this run."""
     groups: Dict[str, dict] = {}
-    for r in results:
+    for r in sorted(results, key=lambda r: r.output):
         if not r.note or (this_run_only and r.status != "converted"):
             continue
         g = groups.setdefault(r.note, {"why": r.note, "sources": [], "outputs": []})
@@ -565,13 +565,15 @@ REPORT_KEYS = ("converted", "skipped", "failed", "not_tried")
 
 def report_document(results: List[JobResult], shard: Optional[Shard] = None,
                     orphans: Sequence[Tuple[str, str]] = (), pruned: Sequence[str] = ()) -> dict:
+    """The report of a run: counts, renamed outputs, orphans, and each job, in output order
+    (the order of a merged report: one batch split or not reports the same)."""
     c, s, f, n = summary(results)
     doc: Dict[str, object] = dict(zip(REPORT_KEYS, (c, s, f, n), strict=True))
     doc.update({"renamed": renamed_groups(results),
                 "warnings": sum(len(r.warnings) for r in results),
                 "orphans": [{"output": o, "source": src} for o, src in orphans],
                 "pruned": list(pruned),
-                "jobs": [asdict(r) for r in results]})
+                "jobs": [asdict(r) for r in sorted(results, key=lambda r: r.output)]})
     if shard is not None:
         doc["shard"] = shard.as_dict()
     return doc

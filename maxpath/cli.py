@@ -763,8 +763,10 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
         from .atomic import check_report
         records = [b.record_path(out_dir, split), b.record_path(out_dir)]
         check_report(report, "--report", sources, patterns, records + [j.output for j in every_job],
-                     creates=out_dir)
+                     creates=True)
     os.makedirs(out_dir, exist_ok=True)
+    if report:  # a farm's reports folder: made once the run is known to be good, as the outputs'
+        os.makedirs(os.path.dirname(os.path.abspath(report)), exist_ok=True)
     verbosity = _settings().verbosity
     tty = sys.stderr.isatty() and verbosity >= 0
 

@@ -231,8 +231,19 @@ def test_outputs_whose_source_is_gone_are_reported_and_pruned_on_request(tmp_pat
     assert "orphaned" not in r.stderr and "removed" not in r.stderr
 
 
+def test_a_missing_report_folder_is_made_as_the_output_folder_is(tmp_path):
+    """A farm's first run: neither the output folder nor the reports folder exists yet."""
+    src = tmp_path / "lib"
+    _library(src, 2)
+    report = tmp_path / "baked" / "reports" / "deep" / "shard-1.json"
+    r = run("batch", src, "-o", tmp_path / "baked" / "shots", "--format", "usda", "--shard", "1/2",
+            "--report", report)
+    assert r.exit_code == 0, r.output
+    assert json.loads(report.read_text())["converted"] == 1
+
+
 @pytest.mark.parametrize("where, expected", [
-    ("missing/r.json", "does not exist"),
+    ("lib/y/shot00.json/r.json", "is a file, not a folder"),
     ("lib/y/shot00.json", "refusing to overwrite an input"),
     ("lib/report.json", "the next run would read it as one"),
     ("baked/.maxpath-batch.json", "refusing to overwrite an input"),
@@ -250,3 +261,28 @@ def test_a_report_that_cannot_be_written_safely_fails_before_any_conversion(tmp_
     assert r.exit_code == 2 and expected in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
     assert {p: p.stat().st_mtime_ns for p in tmp_path.rglob("*") if p.is_file()} == before
+
+
+def test_a_merged_report_is_the_report_of_one_unsplit_batch(tmp_path):
+    """Jobs in output order, and a collision whose outputs fell in two shards one group again."""
+    src = tmp_path / "lib"
+    _library(src, 3)
+    shutil.copy(os.path.join(SAMPLES, "car_with_wheels.json"), src / "car.json")
+    shutil.copy(os.path.join(SAMPLES, "car_with_wheels.xml"), src / "car.xml")
+    assert run("batch", src, "-o", tmp_path / "one", "--format", "usda", "--jobs", 2,
+               "--report", tmp_path / "one.json").exit_code == 0
+    for k in (1, 2):
+        assert run("batch", src, "-o", tmp_path / "split", "--format", "usda", "--shard", f"{k}/2",
+                   "--report", tmp_path / f"s{k}.json").exit_code == 0
+    shards = [json.loads((tmp_path / f"s{k}.json").read_text()) for k in (1, 2)]
+    assert all(len(d["renamed"]) == 1 and len(d["renamed"][0]["outputs"]) == 1 for d in shards)
+    assert run("batch-merge", tmp_path / "s1.json", tmp_path / "s2.json", "-o", tmp_path / "m.json").exit_code == 0
+
+    def timeless(doc, out):
+        text = json.dumps({k: v for k, v in doc.items() if k != "merged_from"}).replace(str(out), "OUT")
+        doc = json.loads(text)
+        doc["jobs"] = [{k: v for k, v in j.items() if k != "seconds"} for j in doc["jobs"]]
+        return doc
+    merged = timeless(json.loads((tmp_path / "m.json").read_text()), tmp_path / "split")
+    assert merged == timeless(json.loads((tmp_path / "one.json").read_text()), tmp_path / "one")
+    assert [len(g["outputs"]) for g in merged["renamed"]] == [2]
