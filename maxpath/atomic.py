@@ -9,6 +9,7 @@ import os
 import secrets
 from typing import Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
+from . import supervisor
 from .errors import OutputError
 
 
@@ -130,6 +131,8 @@ def atomic_outputs(*targets: str) -> Iterator[List[str]]:
     are left as they were.
     """
     temps = [temp_name(t) for t in targets]
+    for tmp in temps:
+        supervisor.created(tmp)  # removed by the watcher if the command is stopped outright
     try:
         try:
             yield temps
@@ -138,6 +141,7 @@ def atomic_outputs(*targets: str) -> Iterator[List[str]]:
                     raise OutputError(f"{tmp}: the writer produced no file")
             for tmp, target in zip(temps, targets, strict=True):
                 os.replace(tmp, target)
+                supervisor.gone(tmp)
         except OSError as e:  # the system refused (no space, no right, not a real folder)
             bad = next((t for t, tmp in zip(targets, temps, strict=True) if e.filename in (t, tmp)),
                        targets[0] if targets else "")
@@ -146,7 +150,23 @@ def atomic_outputs(*targets: str) -> Iterator[List[str]]:
         for tmp in temps:
             with contextlib.suppress(OSError):
                 os.remove(tmp)
+            supervisor.gone(tmp)
         raise
+
+
+@contextlib.contextmanager
+def temporary_folder(prefix: str) -> Iterator[str]:
+    """A private working folder (a .usdz package's layers), removed afterwards however the body
+    ends, and by the watcher if the command is stopped outright."""
+    import shutil
+    import tempfile
+    folder = tempfile.mkdtemp(prefix=prefix)
+    supervisor.created(folder)
+    try:
+        yield folder
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+        supervisor.gone(folder)
 
 
 def write_bytes_atomic(target: str, data: bytes) -> None:

@@ -373,8 +373,10 @@ def _pool_context():
 
 
 def _ignore_sigint():
-    """Workers ignore Ctrl-C: the parent decides, and a running job finishes its file."""
+    """Workers ignore Ctrl-C: the parent decides (it stops them, and removes what they began);
+    a SIGTERM sent to every process of a job (a farm's kill) ends a worker at once."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 _TEMPORARY = re.compile(r"\.(.*)\.maxpath-[0-9a-f]+\.tmp((?:\.[^.]*)?)")  # atomic.temp_name's names

@@ -47,13 +47,12 @@ def _settings() -> Settings:
 
 def _terminate_as_interrupt() -> None:
     """SIGTERM (a farm's kill, a CI timeout) stops maxpath as Ctrl-C does: temporaries removed,
-    workers stopped, a batch's finished outputs recorded, exit 130."""
+    workers stopped, a batch's finished outputs recorded, exit 130 (the program, watched by
+    maxpath.supervisor, takes Ctrl-C the same way: once)."""
     import signal
 
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-    with contextlib.suppress(ValueError):  # not the main thread (a library caller's): left alone
-        signal.signal(signal.SIGTERM, handler)
+    from .supervisor import interrupt_on
+    interrupt_on(signal.SIGTERM)
 
 
 class MaxpathGroup(click.Group):
@@ -98,6 +97,9 @@ class MaxpathGroup(click.Group):
             ctx.exit(ExitCode.INTERRUPTED)
         except (click.exceptions.Exit, click.ClickException, click.Abort):
             raise
+        except BrokenPipeError:
+            if not _end_for_closed_output():
+                raise
         except OSError as e:  # the system refused (a folder that is not one, no space, no right)
             if isinstance(ctx.obj, Settings) and ctx.obj.debug:
                 raise
@@ -105,11 +107,42 @@ class MaxpathGroup(click.Group):
             click.echo(one_line(f"maxpath: error: {where}{e.strerror or e}"), err=True)
             ctx.exit(ExitCode.USAGE)
         except Exception as e:  # a bug: say so in one line unless --debug
+            from .supervisor import interrupted
+            if interrupted():  # what a signal broke on its way (an import cut short): not a bug
+                click.echo("maxpath: interrupted", err=True)
+                ctx.exit(ExitCode.INTERRUPTED)
             if isinstance(ctx.obj, Settings) and ctx.obj.debug:
                 raise
             click.echo(one_line(f"maxpath: internal error: {type(e).__name__}: {e} "
                                 "(run with --debug for a traceback and report it)"), err=True)
             ctx.exit(ExitCode.INTERNAL)
+
+
+def _end_for_closed_output() -> bool:
+    """The reader of stdout or stderr went away (``maxpath eval ... | head``): not an error. The
+    process ends as Unix tools end there, by SIGPIPE, quietly (status 141 in a shell); False when
+    neither stream is a closed pipe (the broken pipe was another's: an ordinary error)."""
+    import select
+    import signal
+    closed = []
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            fd = stream.fileno()
+        except (AttributeError, ValueError, OSError):  # not a file (a test runner's buffer)
+            continue
+        poll = select.poll()
+        poll.register(fd, select.POLLOUT)
+        if any(ev & select.POLLERR for _, ev in poll.poll(0)):
+            closed.append(fd)
+    if not closed:
+        return False
+    with contextlib.suppress(OSError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        for fd in closed:  # nothing buffered is written to the closed pipe at exit
+            os.dup2(devnull, fd)
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    os.kill(os.getpid(), signal.SIGPIPE)
+    return True  # pragma: no cover - the signal ended the process
 
 
 def option_for(cls, name: str, **extra):
@@ -920,5 +953,12 @@ def exporter_install(max_dirs, dry_run, force):
                    "drag \"maxpath\" to a toolbar or a menu")
 
 
+def run() -> None:
+    """The ``maxpath`` program (and ``python -m maxpath.cli``): the command line, watched by a
+    process that makes one signal end any command within a second (maxpath.supervisor)."""
+    from .supervisor import run as watched
+    watched(main)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()

@@ -42,6 +42,7 @@ from .steps import (AdaptOptions, ConvertOptions, NodeBake, NodeTracks, OutputRo
 from .tables import SceneTables
 from .timebase import Timebase
 from .timeline import Timeline, output_timeline
+from .supervisor import pause_point
 from .worker import available as worker_available
 from .worker import made_in_worker
 
@@ -289,6 +290,8 @@ def bake_nodes(scene: Scene, sc: BakeScope, options: BakeOptions, progress: Prog
             node = adapt(made, adapting)
             baked = reduce(hemispheres(node), reducing)
             done += 1
+            if done == 1:
+                pause_point("evaluating")
             if progress:
                 progress("evaluating", done, len(sc.layout))
             yield baked, node.warnings

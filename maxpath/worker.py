@@ -8,6 +8,7 @@ which also paces the worker: it blocks when the reader is behind. Where fork is 
 """
 from __future__ import annotations
 
+import os
 import pickle
 import queue
 import sys
@@ -46,6 +47,9 @@ def _run(produce: Callable[[], Iterator], send, ahead: int, recv=None) -> None:
     """In the worker: make the items on this thread, send them from another, so that making
     goes on while a send waits for the reader (a pipe holds far less than one item)."""
     _die_with_parent()
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C is the parent's to handle
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the parent's terminate() ends it at once
     if recv is not None:
         # the fork's copy of the reading end: left open, a send to a dead reader blocks forever
         recv.close()
@@ -56,7 +60,10 @@ def _run(produce: Callable[[], Iterator], send, ahead: int, recv=None) -> None:
             item = items.get()
             if item is _DONE:
                 return
-            send.send(item)
+            try:
+                send.send(item)
+            except OSError:  # the reader is gone (it stopped early, or was interrupted): so is the work
+                os._exit(0)
 
     thread = threading.Thread(target=sender, daemon=True)
     thread.start()

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import List, Optional, Sequence
 
 from ...atomic import atomic_outputs
+from ...supervisor import pause_point
 from ...errors import MaxpathError, OutputError
 from .structure import check_document
 
@@ -201,3 +202,4 @@ def _write_file(path: str, parts: Sequence[bytes], target: str) -> None:
             fh.writelines(parts)
     except OSError as e:
         raise OutputError(f"{target}: cannot write: {e.strerror}") from None
+    pause_point("saving")

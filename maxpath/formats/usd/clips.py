@@ -20,7 +20,6 @@ import contextlib
 import os
 import secrets
 import shutil
-import tempfile
 from typing import Iterator, List, Optional
 
 import numpy as np
@@ -30,7 +29,8 @@ from ...bakedata import BakeData, BakedNode
 from ...errors import OutputError
 from ..base import ChunksDisagree
 from .options import MANIFEST, UsdOptions, clips_folder, is_clips_folder
-from ...atomic import atomic_outputs
+from ... import supervisor
+from ...atomic import atomic_outputs, temporary_folder
 from .diagnostics import tf_detail
 from .package import create_package
 from .write import (OP_TYPES, T, _author_paths, attr_spec, author_samples, build_layer, lens_unit_mm,
@@ -155,6 +155,7 @@ def write_clipped(chunks: Iterator[BakeData], target: str, tmp_top: str, options
     parent = os.path.dirname(os.path.abspath(target))
     tmp = os.path.join(parent, f".{folder_name}.maxpath-{secrets.token_hex(4)}.tmp")
     os.mkdir(tmp)
+    supervisor.created(tmp)
     try:
         structure: Optional[_Structure] = None
         paths: List[Sdf.Path] = []
@@ -168,6 +169,7 @@ def write_clipped(chunks: Iterator[BakeData], target: str, tmp_top: str, options
                 raise ChunksDisagree()
             starts.append(float(data.frames[0]))
             write_clip(data, os.path.join(tmp, f"clip_{k:04d}.usdc"), paths, structure, target)
+            supervisor.pause_point("saving")
             if k > 0:
                 del data  # each chunk is released once saved
         assert structure is not None and first is not None
@@ -178,11 +180,13 @@ def write_clipped(chunks: Iterator[BakeData], target: str, tmp_top: str, options
             old = os.path.join(parent, f".{folder_name}.maxpath-{secrets.token_hex(4)}.old")
             os.replace(folder, old)
         os.replace(tmp, folder)
+        supervisor.gone(tmp)
         if old:
             shutil.rmtree(old, ignore_errors=True)
     except BaseException:
         with contextlib.suppress(OSError):
             shutil.rmtree(tmp)
+        supervisor.gone(tmp)
         raise
 
 
@@ -190,12 +194,9 @@ def write_chunks(chunks, target: str, ext: str, options, frames: np.ndarray) -> 
     """A long bake as value clips (clips.py): ``chunks`` yields each chunk's BakeData."""
     with atomic_outputs(target) as (tmp,):
         if ext == "usdz":
-            workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
-            try:
+            with temporary_folder("maxpath-usdz-") as workdir:
                 inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
                 write_clipped(chunks, inner, inner, options, frames)
                 create_package(inner, tmp, target)
-            finally:
-                shutil.rmtree(workdir, ignore_errors=True)
         else:
             write_clipped(chunks, target, tmp, options, frames)

@@ -9,15 +9,13 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
-import tempfile
 from typing import TYPE_CHECKING, Any, List, NamedTuple, Optional, Sequence, Set, Tuple
 
 import numpy as np
 from pxr import Gf, Sdf, Tf, Usd, UsdGeom, UsdUtils, Vt
 
 from ... import __version__
-from ...atomic import atomic_outputs
+from ...atomic import atomic_outputs, temporary_folder
 from .package import create_package
 from ...timeline import tidy_times
 from ...bakedata import BakeData, BakedNode, scene_record
@@ -268,13 +266,10 @@ def write_asset(asset: UsdAsset, keys: Sequence[str], data: BakeData, target: st
         if ext != "usdz":
             _save(tmp, target, layer)
             return []
-        workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
-        try:
+        with temporary_folder("maxpath-usdz-") as workdir:
             inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
             _save(inner, target, layer._replace(relative_to=inner, include=True))
             create_package(inner, tmp, target)
-        finally:
-            shutil.rmtree(workdir, ignore_errors=True)
     return []
 
 

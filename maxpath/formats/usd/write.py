@@ -7,8 +7,6 @@ per-sample ``Usd`` API calls would be several times slower. The layout follows o
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 from itertools import repeat
 from typing import Dict, List, Optional
 
@@ -16,7 +14,8 @@ import numpy as np
 from pxr import Gf, Sdf, Tf, Vt
 
 from ... import __version__
-from ...atomic import atomic_outputs
+from ...atomic import atomic_outputs, temporary_folder
+from ...supervisor import pause_point
 from .diagnostics import tf_detail
 from .package import create_package
 from ...bakedata import BakeData, BakedNode, scene_record
@@ -292,13 +291,11 @@ def write(data: BakeData, target: str, ext: str, options) -> None:
     """Write a .usda/.usdc/.usdz atomically (temporary file beside the target, then rename)."""
     with atomic_outputs(target) as (tmp,):
         if ext == "usdz":
-            workdir = tempfile.mkdtemp(prefix="maxpath-usdz-")
-            try:
+            with temporary_folder("maxpath-usdz-") as workdir:
                 inner = os.path.join(workdir, os.path.splitext(os.path.basename(target))[0] + ".usdc")
                 _save(data, inner, options, target)
                 create_package(inner, tmp, target)
-            finally:
-                shutil.rmtree(workdir, ignore_errors=True)
+                pause_point("packaging")
         else:
             _save(data, tmp, options, target)
 
@@ -309,9 +306,11 @@ def _save(data, path, options, target):
         layer = Sdf.Layer.CreateNew(path)
         if layer is None:
             raise OutputError(f"{target}: USD cannot create the file")
+        pause_point("authoring")
         build_layer(layer, data, options)
         if not layer.Save():
             raise OutputError(f"{target}: USD could not save the file")
+        pause_point("saving")
     except Tf.ErrorException as e:
         raise OutputError(f"{target}: USD could not write the file: "
                           f"{tf_detail(e, path, target)}") from None
