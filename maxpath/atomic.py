@@ -108,9 +108,8 @@ def check_report(report: str, option: str, sources: Sequence[str], globs: Sequen
                 missing_folders(folder)
             except OutputError as e:
                 raise OutputError(f"{report}: {e}") from None
-            for src in reads:
-                if src and same_file(src, rep):
-                    raise OutputError(f"{report}: refusing to overwrite an input of this run")
+            if overwritten([rep], reads) is not None:
+                raise OutputError(f"{report}: refusing to overwrite an input of this run")
         else:
             check_target(report, reads, "an input of this run")
     except OutputError as e:

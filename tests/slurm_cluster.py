@@ -48,7 +48,7 @@ def _memory_mb() -> int:
 
 
 def _run(args: List[str], env: Dict[str, str], timeout: float = 30) -> subprocess.CompletedProcess:
-    return subprocess.run(args, env=env, capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(args, env=env, check=False, capture_output=True, text=True, timeout=timeout)
 
 
 def _tail(path: str, n: int = 5) -> str:
@@ -126,8 +126,9 @@ def cluster(startup_timeout: float = 30) -> Iterator[Dict[str, str]]:
         if r.returncode != 0:
             raise Unavailable(f"munged did not start: {(r.stderr or r.stdout).strip()}")
         started.append("munged")
-        cred = subprocess.run(["munge", "-n", "-S", sock], capture_output=True, timeout=10)
-        check = subprocess.run(["unmunge", "-S", sock], input=cred.stdout, capture_output=True, timeout=10)
+        cred = subprocess.run(["munge", "-n", "-S", sock], check=False, capture_output=True, timeout=10)
+        check = subprocess.run(["unmunge", "-S", sock], input=cred.stdout, check=False,
+                               capture_output=True, timeout=10)
         if check.returncode != 0:
             raise Unavailable(f"munge does not work here: {check.stderr.decode(errors='replace').strip()}")
         for name, args in (("slurmctld", [DAEMONS["slurmctld"], "-c"]), ("slurmd", [DAEMONS["slurmd"]])):

@@ -276,7 +276,8 @@ def test_a_merged_report_is_the_report_of_one_unsplit_batch(tmp_path):
                    "--report", tmp_path / f"s{k}.json").exit_code == 0
     shards = [json.loads((tmp_path / f"s{k}.json").read_text()) for k in (1, 2)]
     assert all(len(d["renamed"]) == 1 and len(d["renamed"][0]["outputs"]) == 1 for d in shards)
-    assert run("batch-merge", tmp_path / "s1.json", tmp_path / "s2.json", "-o", tmp_path / "m.json").exit_code == 0
+    merge = run("batch-merge", tmp_path / "s1.json", tmp_path / "s2.json", "-o", tmp_path / "m.json")
+    assert merge.exit_code == 0, merge.output
 
     def timeless(doc, out):
         text = json.dumps({k: v for k, v in doc.items() if k != "merged_from"}).replace(str(out), "OUT")

@@ -24,7 +24,8 @@ TASKS = 3
 
 def readme_farm_recipe():
     """The README's job array script and its batch-merge line, as written."""
-    text = open(README, encoding="utf-8").read()
+    with open(README, encoding="utf-8") as fh:
+        text = fh.read()
     farm = text[text.index("## On a render farm"):]
     blocks = re.findall(r"```sh\n(.*?)```", farm, re.S)
     array = next(b for b in blocks if "#SBATCH --array" in b)
@@ -88,24 +89,26 @@ def test_the_readme_job_array_on_slurm_equals_one_machine(slurm, tmp_path):
     # one machine, one batch, into the same folders (moved aside after)
     one = subprocess.run(["maxpath", "batch", str(library), "-o", str(baked / "shots"), "--format", "usdc",
                           "--report", str(baked / "reports" / "shots.json"), "-q"],
-                         env=env, capture_output=True, text=True, timeout=300)
+                         env=env, check=False, capture_output=True, text=True, timeout=300)
     assert one.returncode == 0, one.stderr
+    scenes = len(json.loads((baked / "reports" / "shots.json").read_text())["jobs"])
+    assert scenes >= 2 * TASKS  # every task has work
     os.rename(baked, work / "one-machine")
     array, merge = readme_farm_recipe()
     script = work / "shots.sh"
     script.write_text(on_this_farm(array, str(library), str(baked)))
     r = subprocess.run(["sbatch", "--wait", "--output", str(work / "task-%a.log"), str(script)],
-                       env=env, capture_output=True, text=True, timeout=300, cwd=work)
+                       env=env, check=False, capture_output=True, text=True, timeout=300, cwd=work)
     logs = {p.name: p.read_text() for p in work.glob("task-*.log")}
     assert r.returncode == 0, (r.stdout, r.stderr, logs)
     assert sorted(logs) == [f"task-{k}.log" for k in range(1, TASKS + 1)]
     for k in range(1, TASKS + 1):  # each task did its share, and said so
-        assert f"(shard {k}/{TASKS} of 25 scenes)" in logs[f"task-{k}.log"], logs
+        assert f"(shard {k}/{TASKS} of {scenes} scenes)" in logs[f"task-{k}.log"], logs
     m = subprocess.run(["bash", "-c", on_this_farm(merge, str(library), str(baked))], env=env,
-                       capture_output=True, text=True, timeout=120, cwd=work)
+                       check=False, capture_output=True, text=True, timeout=120, cwd=work)
     assert m.returncode == 0, m.stderr
     farm_outputs, one_outputs = _tree(baked / "shots"), _tree(work / "one-machine" / "shots")
-    assert len(one_outputs) == 25 and set(farm_outputs) == set(one_outputs)
+    assert len(one_outputs) == scenes and set(farm_outputs) == set(one_outputs)
     for name, data in one_outputs.items():
         assert farm_outputs[name] == data, f"{name} differs between the farm and one machine"
     records = sorted(p.name for p in (baked / "shots").iterdir() if p.name.startswith(".maxpath-batch"))
@@ -116,7 +119,7 @@ def test_the_readme_job_array_on_slurm_equals_one_machine(slurm, tmp_path):
     assert _timeless(merged) == _timeless(single)
     # a second submission of the array finds everything up to date
     r = subprocess.run(["sbatch", "--wait", "--output", str(work / "again-%a.log"), str(script)],
-                       env=env, capture_output=True, text=True, timeout=300, cwd=work)
+                       env=env, check=False, capture_output=True, text=True, timeout=300, cwd=work)
     assert r.returncode == 0, r.stderr
     for k in range(1, TASKS + 1):
         assert "0 converted" in (work / f"again-{k}.log").read_text()

@@ -7,6 +7,7 @@ stdout (``maxpath eval ... | head``) ends maxpath quietly, as it ends Unix tools
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -20,11 +21,6 @@ SAMPLE = os.path.join(ROOT, "samples", "aircraft_circuit.json")
 OLD = b"an older bake"
 
 
-def _interruptible():
-    """Ctrl-C as a terminal gives it (a suite run in the background inherits SIGINT ignored)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def _signalled(tmp_path, args, phase, sig, scene=SAMPLE, output="out.usdc"):
     """Run ``maxpath ARGS`` until it says it paused at ``phase``, signal its process group as a
     terminal's Ctrl-C (or a farm's kill) does, and return (process, stderr, seconds to exit)."""
@@ -33,7 +29,7 @@ def _signalled(tmp_path, args, phase, sig, scene=SAMPLE, output="out.usdc"):
     env = dict(os.environ, MAXPATH_TEST_PAUSE=phase)
     p = subprocess.Popen(EXE + [a.replace("OUT", str(out)).replace("SCENE", str(scene)) for a in args],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=tmp_path,
-                         start_new_session=True, preexec_fn=_interruptible)
+                         start_new_session=True)  # the program takes Ctrl-C even if it was ignored
     said = b""
     deadline = time.monotonic() + 120
     while b"paused at" not in said and time.monotonic() < deadline:
@@ -94,7 +90,8 @@ def test_one_signal_ends_a_bake_within_a_second(tmp_path, what, args, phase, sig
 
 def _crowd(objects, end):
     import json
-    tree = json.loads(open(os.path.join(ROOT, "samples", "quickstart.json")).read())
+    with open(os.path.join(ROOT, "samples", "quickstart.json")) as fh:
+        tree = json.load(fh)
     obj = tree["objects"][0]
     tree["objects"] = [dict(obj, name=f"{obj['name']}_{i}") for i in range(objects)]
     tree["time"]["end"] = end
@@ -117,7 +114,7 @@ def test_one_signal_ends_a_batch_stuck_in_a_save(tmp_path, sig):
     src = tmp_path / "lib"
     src.mkdir()
     for i in range(3):
-        (src / f"s{i}.json").write_bytes(open(SAMPLE, "rb").read())
+        shutil.copy(SAMPLE, src / f"s{i}.json")
     baked = tmp_path / "baked"
     baked.mkdir()
     for i in range(3):
@@ -137,7 +134,7 @@ def test_a_second_signal_adds_nothing(tmp_path):
     out.write_bytes(OLD)
     env = dict(os.environ, MAXPATH_TEST_PAUSE="authoring")
     p = subprocess.Popen(EXE + ["bake", SAMPLE, "-o", str(out)], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, env=env, start_new_session=True, preexec_fn=_interruptible)
+                         stderr=subprocess.PIPE, env=env, start_new_session=True)
     said = b""
     while b"paused at" not in said:
         chunk = os.read(p.stderr.fileno(), 4096)
@@ -154,9 +151,11 @@ def test_a_second_signal_adds_nothing(tmp_path):
 def test_a_closed_stdout_ends_maxpath_quietly_as_it_ends_unix_tools(tmp_path):
     """``maxpath eval ... | head -1``: no message, and the status a Unix tool gets from the
     shell when the reader goes away (128 + SIGPIPE), as `yes | head -1` gives."""
-    script = f"{' '.join(EXE)} eval {SAMPLE} --frames 0:480:0.01 | head -1; echo \"status ${{PIPESTATUS[0]}}\" >&2"
-    r = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    yes = subprocess.run(["bash", "-c", "yes | head -1; echo \"status ${PIPESTATUS[0]}\" >&2"],
-                         capture_output=True, text=True, timeout=30)
+    status = 'echo "status ${PIPESTATUS[0]}" >&2'
+    script = f"{' '.join(EXE)} eval {SAMPLE} --frames 0:480:0.01 | head -1; {status}"
+    r = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                       check=False)
+    yes = subprocess.run(["bash", "-c", f"yes | head -1; {status}"], capture_output=True, text=True,
+                         timeout=30, check=False)
     assert r.stdout.count("\n") == 1
     assert r.stderr.strip() == yes.stderr.strip() == "status 141", r.stderr
