@@ -55,6 +55,13 @@ def _terminate_as_interrupt() -> None:
     interrupt_on(signal.SIGTERM)
 
 
+def _say_interrupted(detail: str = "") -> None:
+    """The one line an interrupted command prints (the watching process then adds none)."""
+    from .supervisor import told
+    click.echo(f"maxpath: interrupted{detail}", err=True)
+    told()
+
+
 class MaxpathGroup(click.Group):
     """Turns every MaxpathError, and click's own usage errors, into one line on stderr and exit
     code 2 (traceback: --debug)."""
@@ -77,7 +84,7 @@ class MaxpathGroup(click.Group):
         except click.exceptions.Exit as e:
             sys.exit(e.exit_code)
         except click.Abort:
-            click.echo("maxpath: interrupted", err=True)
+            _say_interrupted()
             sys.exit(ExitCode.INTERRUPTED)
         except click.ClickException as e:
             click.echo(one_line(f"maxpath: error: {' '.join(e.format_message().split())}"), err=True)
@@ -93,7 +100,7 @@ class MaxpathGroup(click.Group):
             click.echo(one_line(f"maxpath: error: {e}"), err=True)
             ctx.exit(ExitCode.USAGE)
         except KeyboardInterrupt:
-            click.echo("maxpath: interrupted", err=True)
+            _say_interrupted()
             ctx.exit(ExitCode.INTERRUPTED)
         except (click.exceptions.Exit, click.ClickException, click.Abort):
             raise
@@ -109,7 +116,7 @@ class MaxpathGroup(click.Group):
         except Exception as e:  # a bug: say so in one line unless --debug
             from .supervisor import interrupted
             if interrupted():  # what a signal broke on its way (an import cut short): not a bug
-                click.echo("maxpath: interrupted", err=True)
+                _say_interrupted()
                 ctx.exit(ExitCode.INTERRUPTED)
             if isinstance(ctx.obj, Settings) and ctx.obj.debug:
                 raise
@@ -835,8 +842,9 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
                                 not lenient, progress, limits, asset, out_dir, fail_on, split,
                                 record_problems)
     except KeyboardInterrupt:
-        click.echo("\nmaxpath: interrupted: finished outputs are complete, the others were not written",
-                   err=True)
+        if bar is not None:  # below the bar's line
+            click.echo("", err=True)
+        _say_interrupted(": finished outputs are complete, the others were not written")
         raise click.exceptions.Exit(ExitCode.INTERRUPTED) from None
     finally:
         if bar is not None:

@@ -53,6 +53,11 @@ def handling() -> None:
     _tell(b"!", "")
 
 
+def told() -> None:
+    """The command has said it was interrupted: if it must be stopped, nothing more is said."""
+    _tell(b"=", "")
+
+
 def _tell(kind: bytes, path: str) -> None:
     if _announce_fd is None:
         return
@@ -70,13 +75,19 @@ def interrupt_on(*signals: int) -> None:
     def handler(signum, frame):
         _interrupted.append(signum)
         for s in (signal.SIGINT, signal.SIGTERM):
+            # a handler that does nothing, not SIG_IGN: a signal already on its way would then
+            # be "ignored due to race condition" by Python, an OSError in the middle of cleanup
             with contextlib.suppress(ValueError, OSError):
-                signal.signal(s, signal.SIG_IGN)
+                signal.signal(s, _already_ending)
         handling()
         raise KeyboardInterrupt
     for s in signals:
         with contextlib.suppress(ValueError):  # not the main thread (a library caller's): left alone
             signal.signal(s, handler)
+
+
+def _already_ending(signum, frame) -> None:
+    """A further signal while the command ends: nothing more to do."""
 
 
 def pause_point(phase: str) -> None:
@@ -137,6 +148,7 @@ def run(command: Callable[[], None], argv: Optional[Sequence[str]] = None) -> No
 def _end_interrupted() -> None:
     with contextlib.suppress(OSError):
         os.write(2, b"maxpath: interrupted\n")
+    told()
     os._exit(INTERRUPTED)  # the temporaries went as the exception passed; nothing else is owed
 
 
@@ -164,6 +176,7 @@ class _Heard:
     def __init__(self) -> None:
         self.temporaries: Set[bytes] = set()
         self.answered = False
+        self.said = False
         self.pending = b""
 
 
@@ -205,8 +218,9 @@ def _watch(pid: int, announcements: int) -> int:
             if open_end:
                 _drain(announcements, heard)
             _remove(temporaries)
-            with contextlib.suppress(OSError):
-                os.write(2, b"maxpath: interrupted\n")
+            if not heard.said:
+                with contextlib.suppress(OSError):
+                    os.write(2, b"maxpath: interrupted\n")
             return INTERRUPTED
 
 
@@ -219,6 +233,8 @@ def _apply(heard: _Heard, data: bytes) -> None:
             heard.temporaries.discard(line[1:])
         elif line[:1] == b"!":
             heard.answered = True
+        elif line[:1] == b"=":
+            heard.said = True
 
 
 def _drain(fd: int, heard: _Heard) -> None:
