@@ -503,8 +503,8 @@ def info_cmd(scene, as_json, lenient, quiet, verbose, **kw):
     if as_json:
         click.echo(json.dumps(facts, indent=1))
     else:
-        for line in render(facts):
-            click.echo(line)
+        for line in render(facts):  # every line one line of bounded length, whatever the names
+            click.echo(one_line(line))
 
 
 # --- preview --------------------------------------------------------------------------------------

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import List
 
+from .text import shown
 from .evaluation import evaluate
 from .timeline import scene_frames, scene_range
 from .model import (ConstantCurve, Inherit, KeyedCurve, LookAt, Node, PathConstraint, PositionList,
@@ -144,27 +145,28 @@ def render(info: dict) -> List[str]:
         lines += [f"  {w}" for w in said]
     lines.append(f"shapes ({len(info['shapes'])}):")
     for s in info["shapes"]:
-        lines.append(f"  {s['name']}: {s['splines']} spline{'s' if s['splines'] != 1 else ''} "
+        lines.append(f"  {shown(s['name'])}: {s['splines']} spline{'s' if s['splines'] != 1 else ''} "
                      f"(the path is spline 0: {'closed' if s['closed'] else 'open'}, {s['knots']} knots), "
                      f"{s['transform']} transform")
     if info["nodes"]:
         lines.append(f"nodes ({len(info['nodes'])}):")
         for n in info["nodes"]:
-            extra = (", camera" if n["camera"] else "") + (f", under {n['parent']}" if n["parent"] else "")
+            under = f", under {shown(n['parent'])}" if n["parent"] else ""
+            extra = (", camera" if n["camera"] else "") + under
             kind = " (computed)" if n.get("computed") else ""
-            lines.append(f"  {n['name']}{kind}: {n['transform']} transform{extra}"
+            lines.append(f"  {shown(n['name'])}{kind}: {n['transform']} transform{extra}"
                          + (f"; {n['inherit']}" if n.get("inherit") else ""))
     lines.append(f"objects ({len(info['objects'])}):")
     for o in info["objects"]:
-        extra = (", camera" if o["camera"] else "") + (f", under {o['parent']}" if o["parent"] else "")
+        extra = (", camera" if o["camera"] else "") + (f", under {shown(o['parent'])}" if o["parent"] else "")
         if "paths" in o:
-            paths = ", ".join(f"{p['shape']} (weight {p['weight']})" for p in o["paths"])
-            lines.append(f"  {o['name']}{extra}: paths {paths}; percent {o['percent']}")
+            paths = ", ".join(f"{shown(p['shape'])} (weight {p['weight']})" for p in o["paths"])
+            lines.append(f"  {shown(o['name'])}{extra}: paths {paths}; percent {o['percent']}")
             lines.append(f"    {', '.join(o['flags']) or 'no flags'}; axis {o['axis']}; local rotation "
                          f"{o['local_rotation']}, scale {o['local_scale']}"
                          + (f"; reference: {o['reference']} frames" if o["reference"] else ""))
         else:
-            lines.append(f"  {o['name']}{extra}: {o.get('position', '')}")
+            lines.append(f"  {shown(o['name'])}{extra}: {o.get('position', '')}")
             lines.append(f"    scale {o['local_scale']}"
                          + (f"; reference: {o['reference']} frames" if o["reference"] else ""))
         for key in ("rotation", "inherit"):

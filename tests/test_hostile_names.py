@@ -132,3 +132,13 @@ def test_a_cycle_and_a_list_of_shapes_quote_each_member_and_count_the_rest(tmp_p
         d["objects"][0]["path_constraint"]["paths"][0]["shape"] = "Nope"
     one_error_line(cli("info", scene(tmp_path, shapes)), "no shape named 'Nope' (shapes: Shape0000, ",
                    "Shape0011 and 1,988 more)")
+
+
+def test_info_shows_hostile_names_one_line_each(tmp_path):
+    def edit(d):
+        d["objects"][0]["name"] = "a\nb"
+        d["shapes"][0]["name"] = "s" * 10 ** 6
+        d["objects"][0]["path_constraint"]["paths"][0]["shape"] = "s" * 10 ** 6
+    code, out, err = cli("info", scene(tmp_path, edit))
+    assert code == 0, err
+    assert "  'a\\nb': paths 'sss" in out and max(len(line) for line in out.splitlines()) < 300
