@@ -6,6 +6,7 @@ import json
 from typing import Callable
 
 
+from .text import shown
 from .rotations import rows_to_quaternions, split_rows
 
 BLOCK = 20_000  # frames rendered at a time
@@ -44,7 +45,7 @@ def write_evaluation(ev, fmt: str, write: Callable[[str], object]) -> None:
                               for f, row in zip(m.frames[lo:hi], mats, strict=True)))
         return
     for name, m in _every(ev):
-        write(f"{name}\n")
+        write(f"{shown(name)}\n")  # the table's heading: one line, as messages show names
         write(f"{'frame':>10} {'x':>12} {'y':>12} {'z':>12}   {'qx':>9} {'qy':>9} {'qz':>9} {'qw':>9}\n")
         for lo in range(0, len(m.frames), BLOCK):
             hi = min(len(m.frames), lo + BLOCK)

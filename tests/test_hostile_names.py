@@ -142,3 +142,11 @@ def test_info_shows_hostile_names_one_line_each(tmp_path):
     code, out, err = cli("info", scene(tmp_path, edit))
     assert code == 0, err
     assert "  'a\\nb': paths 'sss" in out and max(len(line) for line in out.splitlines()) < 300
+
+
+def test_eval_s_table_heads_each_object_with_one_line(tmp_path):
+    def edit(d):
+        d["objects"][0]["name"] = "a\nb"
+    code, out, err = cli("eval", scene(tmp_path, edit), "--frames", "0:1")
+    assert code == 0, err
+    assert out.splitlines()[0] == "'a\\nb'" and out.splitlines()[1].split()[0] == "frame"
