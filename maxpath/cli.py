@@ -393,7 +393,8 @@ def make_bake_options(kw: dict):
 @main.command()
 @click.argument("scene", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
-              help="Output file: .usda .usdc .usdz .gltf .glb, or .html (the page maxpath view writes)")
+              help="Output file: .usd (written as crate, as pxr writes .usd) .usda .usdc .usdz .gltf "
+                   ".glb, or .html (the page maxpath view writes)")
 @click.option("--format", "fmt", type=click.Choice(FORMAT_NAMES),
               help="Output format (default: from the extension; must agree with it).")
 @click.option("--over", "over", metavar="ASSET.usd", type=click.Path(dir_okay=False),

@@ -197,3 +197,25 @@ def test_substeps_and_frame_ranges(tmp_path):
     np.testing.assert_allclose(got[:, 3, :3], ev.objects["O"].positions, atol=1e-9)
     assert stage.GetStartTimeCode() == 10 and stage.GetEndTimeCode() == 12
     assert not math.isnan(got.sum())
+
+
+def test_a_dot_usd_output_is_written_as_crate_as_pxr_writes_it(tmp_path):
+    """`-o shot.usd`, the extension most pipelines use: crate, as pxr writes a new .usd layer."""
+    import subprocess
+    import sys
+    from click.testing import CliRunner
+    from pxr import Sdf
+    from maxpath.cli import main
+    quick = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "samples",
+                         "quickstart.json")
+    out = tmp_path / "shot.usd"
+    r = CliRunner().invoke(main, ["bake", quick, "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes()[:8] == b"PXR-USDC"
+    own = Sdf.Layer.CreateNew(str(tmp_path / "pxr.usd"))  # what pxr itself writes for .usd
+    own.Save()
+    assert (tmp_path / "pxr.usd").read_bytes()[:8] == b"PXR-USDC"
+    assert CliRunner().invoke(main, ["diff", quick, str(out)]).exit_code == 0
+    helptext = subprocess.run([sys.executable, "-m", "maxpath.cli", "bake", "--help"], capture_output=True,
+                              text=True, check=True).stdout
+    assert ".usd (written as crate, as pxr writes .usd)" in " ".join(helptext.split())

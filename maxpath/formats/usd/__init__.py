@@ -43,14 +43,17 @@ def open_asset(path: str) -> UsdAsset:
 
 FAMILY = Family(
     name="usd",
-    title="USD outputs (.usda, .usdc, .usdz)",
-    formats=(("usda", "USD text"), ("usdc", "USD crate (binary)"), ("usdz", "USD package")),
+    title="USD outputs (.usd, .usda, .usdc, .usdz)",
+    # .usd is written as crate, as pxr writes a new .usd layer (USD_DEFAULT_FILE_FORMAT's default)
+    formats=(("usd", "USD (crate, as pxr writes .usd)"), ("usda", "USD text"), ("usdc", "USD crate (binary)"),
+             ("usdz", "USD package")),
     options=UsdOptions,
     basis=basis,
     provides=Provides(
-        writer=write_output, reader=read_back, reads=("usd",), chunk_writer=write_clips,
+        writer=write_output, reader=read_back, chunk_writer=write_clips,
         asset_mode=AssetMode("over", OverOptions, accepts=(), open=open_asset,
-                             writes="a USD layer (.usda, .usdc or .usdz)", contradictions=contradictions)),
+                             writes="a USD layer (.usd, .usda, .usdc or .usdz)",
+                             contradictions=contradictions)),
     capabilities=Capabilities(streams=True, sheared_local="matrix", chunking=chunking),
 )
 
