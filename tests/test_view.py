@@ -180,3 +180,12 @@ def test_bake_and_batch_write_the_page_too(tmp_path):
     glb = tmp_path / "w.glb"
     assert run("bake", folder / "walkthrough_camera.json", "-o", glb).exit_code == 0
     assert embedded_glbs(page) == [glb.read_bytes()]
+
+
+def test_the_bake_warnings_are_on_the_page(tmp_path):
+    out = tmp_path / "p.html"
+    r = run("view", QUICK, "--frames", "0:48:1.25", "-o", out)
+    assert r.exit_code == 0 and "warning" in r.output, r.output
+    meta = json.loads(re.search(r'<script type="application/json" id="maxpath-meta">(.*?)</script>',
+                                out.read_text("utf-8"), re.S).group(1))
+    assert meta["warnings"] and any("47.5" in w for w in meta["warnings"]), meta["warnings"]

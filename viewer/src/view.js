@@ -168,24 +168,47 @@ function writeCheck(result) {
 
 // --- drawing helpers -------------------------------------------------------------------------
 
-function tripod(size, maxAxes) {
-  // 3ds Max's local X, Y, Z as red, green, blue; in a node whose local axes were converted to
-  // glTF's (Y up), Max's Y is the node's -Z and Max's Z its Y
-  const axes = maxAxes ? [[1, 0, 0], [0, 0, -1], [0, 1, 0]] : [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
-  const pos = [];
-  const col = [];
-  const rgb = [[1, 0.25, 0.25], [0.3, 1, 0.3], [0.35, 0.55, 1]];
-  axes.forEach((a, k) => {
-    pos.push(0, 0, 0, a[0] * size, a[1] * size, a[2] * size);
-    col.push(...rgb[k], ...rgb[k]);
-  });
-  const g = new THREE.BufferGeometry();
-  g.setAttribute('position', new THREE.Float32BufferAttribute(pos, 3));
-  g.setAttribute('color', new THREE.Float32BufferAttribute(col, 3));
-  const lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true, depthTest: false }));
-  lines.renderOrder = 2;
-  lines.name = 'maxpath-view-axes';
-  return lines;
+// 3ds Max's local X, Y, Z; in a node whose local axes were converted to glTF's (Y up), Max's Y
+// is the node's -Z and Max's Z its Y
+const MAX_AXES = [[1, 0, 0], [0, 0, -1], [0, 1, 0]];
+const NODE_AXES = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+const AXIS_RGB = [[1, 0.25, 0.25], [0.3, 1, 0.3], [0.35, 0.55, 1]];  // X red, Y green, Z blue
+
+// every object's axes in one set of lines (one draw however many objects), placed each frame
+// from the objects' world matrices
+class Tripods {
+  constructor(entries, size) {
+    this.entries = entries;
+    this.size = size;
+    const n = entries.length;
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(n * 18), 3));
+    const col = new Float32Array(n * 18);
+    for (let i = 0; i < n; i++) for (let k = 0; k < 3; k++) col.set([...AXIS_RGB[k], ...AXIS_RGB[k]], i * 18 + k * 6);
+    g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+    this.lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true, depthTest: false }));
+    this.lines.renderOrder = 2;
+    this.lines.frustumCulled = false;
+    this.lines.name = 'maxpath-view-axes';
+    this.o = new THREE.Vector3();
+    this.v = new THREE.Vector3();
+  }
+
+  update() {
+    const p = this.lines.geometry.attributes.position.array;
+    const { o, v, size } = this;
+    this.entries.forEach((e, i) => {
+      const m = e.object.matrixWorld;
+      o.setFromMatrixPosition(m);
+      e.axisDirs.forEach((a, k) => {
+        const at = i * 18 + k * 6;
+        p[at] = o.x; p[at + 1] = o.y; p[at + 2] = o.z;
+        if (e.object.visible) v.set(a[0] * size, a[1] * size, a[2] * size).applyMatrix4(m); else v.copy(o);
+        p[at + 3] = v.x; p[at + 4] = v.y; p[at + 5] = v.z;
+      });
+    });
+    this.lines.geometry.attributes.position.needsUpdate = true;
+  }
 }
 
 function frustumLines(color) {
@@ -345,8 +368,7 @@ class Viewer {
         const object = m.byIndex.get(i);
         const isCam = m.cameraNodes.includes(i);
         const entry = { motion: m, index: i, object, name: m.names.get(i), camera: isCam ? m.cameraOf(i) : null };
-        entry.axes = tripod(size, maxAxes(m) && !isCam);
-        object.add(entry.axes);
+        entry.axisDirs = maxAxes(m) && !isCam ? MAX_AXES : NODE_AXES;
         const div = document.createElement('div');
         div.className = 'label';
         div.textContent = multi ? `${m.label}: ${entry.name}` : entry.name;
@@ -368,6 +390,8 @@ class Viewer {
         this.entries.push(entry);
       }
     });
+    this.tripods = new Tripods(this.entries, size);
+    this.root.add(this.tripods.lines);
     this.trailWindow = Math.max(10, Math.round(this.main.times.length / 10));
     this.buildTrails();
   }
@@ -427,6 +451,7 @@ class Viewer {
       while (k + 1 < main.times.length && main.times[k + 1] <= t + 1e-9) k++;
       this.index = k;
     }
+    this.tripods.update();
     for (const e of this.entries) {
       if (e.frustum) updateFrustum(e.frustum, e.camera, this.extent * 0.08);
       if (e.trail) {
@@ -590,7 +615,7 @@ class Viewer {
       this.webgl.setViewport(vx, vy, vw, vh);
       this.webgl.render(this.root, cam);
     }
-    this.labels.render(this.root, cam);
+    if (this.namesShown !== false) this.labels.render(this.root, cam);  // off: no label is placed
   }
 
   // --- the panel ---
@@ -627,8 +652,8 @@ class Viewer {
     through.disabled = through.options.length <= 1;
     through.addEventListener('change', () => this.lookThrough(through.value === '' ? null : this.entries[Number(through.value)]));
     const toggles = {
-      axes: (on) => this.entries.forEach((e) => { e.axes.visible = on; }),
-      names: (on) => { this.labels.domElement.style.display = on ? '' : 'none'; },
+      axes: (on) => { this.tripods.lines.visible = on; },
+      names: (on) => { this.namesShown = on; this.labels.domElement.style.display = on ? '' : 'none'; },
       paths: (on) => this.motions.forEach((m) => m.root.traverse((o) => { if (o.userData.maxpathPath) o.visible = on; })),
       trails: (on) => this.entries.forEach((e) => { if (e.trail) e.trail.visible = on && e.object.visible; }),
       grid: (on) => { this.grid.visible = on; },
@@ -652,6 +677,7 @@ class Viewer {
       vis.addEventListener('change', () => {
         e.object.visible = vis.checked;
         if (e.trail) e.trail.visible = vis.checked && $('maxpath-show-trails').checked;
+        this.tripods.update();
         this.render();
       });
       const name = document.createElement('span');
