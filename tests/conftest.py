@@ -26,6 +26,16 @@ import pytest  # noqa: E402
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "broken_gltf: the test corrupts a glTF on purpose")
+    config.addinivalue_line("markers", "slow: a property or fuzz test (its hypothesis profile decides how "
+                                       "long it runs) or a test of whole processes, browsers or builds; "
+                                       "`pytest -m \"not slow\"` is the quick subset")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every hypothesis test is slow: the profile (dev, ci, long) sets its length, not the test."""
+    for item in items:
+        if getattr(getattr(item, "obj", None), "is_hypothesis_test", False):
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(autouse=True)
