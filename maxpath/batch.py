@@ -18,7 +18,7 @@ import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, TextIO, Tuple
 
 from .atomic import overwritten, write_bytes_atomic
 from .errors import MaxpathError, UsageError
@@ -31,6 +31,7 @@ from .pipeline import bake
 from .readers import load_scene
 from .scene_files import DEFAULT_GLOBS, is_selftest_manifest
 from .shards import Shard
+from .text import listing
 
 
 
@@ -410,137 +411,224 @@ def _identity(path: str):
     return st.st_ino, st.st_mtime_ns, st.st_size
 
 
-def convert_all(jobs: List[Job], options, fmt: str, jobs_n: int = 0, force: bool = False,
-              fail_fast: bool = False, strict: bool = True,
-              on_result: Optional[Callable[[JobResult, int, int], None]] = None,
-              limits=None, asset: Optional[Tuple[str, str]] = None, out_dir: str = ".",
-              fail_on: Sequence[str] = (), shard: Optional[Shard] = None,
-              problems: Optional[List[str]] = None) -> List[JobResult]:
-    """Convert the jobs (in a process pool); record what each output was made from in the
-    folder's record (the shard's own with ``shard``), so that a later run skips exactly the
-    outputs that would not change. What went wrong with the record itself goes to ``problems``."""
-    results: List[JobResult] = []
-    todo: List[Job] = []
-    manifest = read_manifest(out_dir, shard)
-    records = read_all_records(out_dir)
-    _remove_temporaries(jobs)  # left by a run that was killed outright
-    prints: Dict[str, Optional[dict]] = {}
-    lock = threading.Lock()
+@dataclass(frozen=True)
+class BatchOptions:
+    """How a batch runs, beside each scene's :class:`~maxpath.options.BakeOptions`."""
+    fmt: str                                  # the outputs' format (their extension)
+    out_dir: str = "."                        # the output folder (its records live there)
+    jobs: int = 0                             # worker processes (0: the cores)
+    force: bool = False                       # convert even the outputs that are up to date
+    fail_fast: bool = False                   # stop at the first failed scene (the rest: not tried)
+    strict: bool = True                       # unknown fields are errors (False: --lenient)
+    limits: Optional[Limits] = None           # the readers' safety limits (None: the defaults)
+    asset: Optional[Tuple[str, str]] = None   # ("over" or "onto", the asset's path pattern)
+    fail_on: Tuple[str, ...] = ()             # -W / --fail-on: the codes that fail a scene
+    shard: Optional[Shard] = None             # --shard K/N: this task's share and its own record
 
-    def done(r: JobResult):
-        with lock:
-            results.append(r)
-            if on_result:
-                on_result(r, len(results), len(jobs))
 
-    for j in jobs:
+class _Run:
+    """One batch's bookkeeping: the results as they come, and the record of what each converted
+    output was made from (its journal appended as outputs finish, the record written at the end)."""
+
+    def __init__(self, jobs: List[Job], options, batch: BatchOptions,
+                 on_result: Optional[Callable[[JobResult, int, int], None]]):
+        self.jobs, self.options, self.batch, self.on_result = jobs, options, batch, on_result
+        self.results: List[JobResult] = []
+        self.manifest = read_manifest(batch.out_dir, batch.shard)
+        self.prints: Dict[str, Optional[dict]] = {}
+        self.lock = threading.Lock()
+        self.record_file = record_path(batch.out_dir, batch.shard)
+        self.journal: Optional[TextIO] = None
+
+    def done(self, r: JobResult) -> None:
+        with self.lock:
+            self.results.append(r)
+            if self.on_result:
+                self.on_result(r, len(self.results), len(self.jobs))
+
+    def todo(self) -> List[Job]:
+        """The jobs whose output is not up to date (those that are: skipped, as results)."""
+        records = read_all_records(self.batch.out_dir)
+        out: List[Job] = []
+        for j in self.jobs:
+            try:
+                self.prints[j.output] = fingerprint(j, self.options, self.batch.fmt, self.batch.asset)
+            except OSError:
+                self.prints[j.output] = None  # unreadable: the job will say why
+            printed = self.prints[j.output]
+            if not self.batch.force and printed and up_to_date(j, records, self.batch.out_dir, printed):
+                self.done(JobResult(j.source, j.output, "skipped",
+                                    "up to date: same input, options, asset and maxpath version",
+                                    note=j.note))
+            else:
+                out.append(j)
+        return out
+
+    def finished(self, r: JobResult) -> None:
+        """A job's result: recorded (a converted output, in the journal at once) and reported."""
+        printed = self.prints.get(r.output)
+        if r.status == "converted" and printed and self.journal is not None:
+            self._record(r, printed)
+        self.done(r)
+
+    def _record(self, r: JobResult, printed: dict) -> None:
         try:
-            prints[j.output] = fingerprint(j, options, fmt, asset)
+            digest = _digest(r.output)
         except OSError:
-            prints[j.output] = None  # unreadable: the job will say why
-        printed = prints[j.output]
-        if not force and printed and up_to_date(j, records, out_dir, printed):
-            done(JobResult(j.source, j.output, "skipped",
-                           "up to date: same input, options, asset and maxpath version", note=j.note))
-        else:
-            todo.append(j)
+            return  # gone already: nothing to vouch for
+        key = os.path.relpath(r.output, self.batch.out_dir)
+        self.manifest[key] = {**printed, OUTPUT_DIGEST: digest, OUTPUT_STAT: _stat_key(r.output),
+                              SOURCE_PATH: os.path.abspath(r.source)}
+        assert self.journal is not None
+        try:
+            self.journal.write(json.dumps({key: self.manifest[key]}, sort_keys=True) + "\n")
+            self.journal.flush()  # in the system's hands: a killed process loses nothing written
+        except OSError:
+            pass  # a full disk: the record at the end says what could not be kept
 
-    def record(r: JobResult):
-        printed = prints.get(r.output)
-        if r.status == "converted" and printed:
-            try:
-                digest = _digest(r.output)
-            except OSError:
-                return  # gone already: nothing to vouch for
-            key = os.path.relpath(r.output, out_dir)
-            manifest[key] = {**printed, OUTPUT_DIGEST: digest, OUTPUT_STAT: _stat_key(r.output),
-                             SOURCE_PATH: os.path.abspath(r.source)}
-            try:
-                journal.write(json.dumps({key: manifest[key]}, sort_keys=True) + "\n")
-                journal.flush()  # in the system's hands: a killed process loses nothing written
-            except OSError:
-                pass  # a full disk: the record at the end says what could not be kept
-
-    def not_tried(rest):
+    def not_tried(self, rest: Sequence[Job]) -> None:
         for j in rest:
-            done(JobResult(j.source, j.output, "not tried", "--fail-fast stopped the batch", note=j.note))
+            self.done(JobResult(j.source, j.output, "not tried", "--fail-fast stopped the batch",
+                                note=j.note))
 
-    workers = jobs_n or os.cpu_count() or 1
-    record_file = record_path(out_dir, shard)
-    journal = open(journal_path(record_file), "a", encoding="utf-8")  # noqa: SIM115 (closed below)
-    try:
-        if workers == 1 or len(todo) <= 1:
-            for i, j in enumerate(todo):
-                r = run_job(j, options, fmt, strict, limits, asset, fail_on, shard is None)
-                record(r)
-                done(r)
-                if fail_fast and r.status == "failed":
-                    not_tried(todo[i + 1:])
-                    break
-            return results
-        before = {j.output: _identity(j.output) for j in todo}
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint,
-                                   mp_context=_pool_context())
-        futures = {pool.submit(run_job, j, options, fmt, strict, limits, asset, fail_on, shard is None): j
-                   for j in todo}
-        try:
-            pending = set(futures)
-            for fut in as_completed(futures):
-                pending.discard(fut)
-                r = fut.result()
-                record(r)
-                done(r)
-                if fail_fast and r.status == "failed":
-                    for f in pending:
-                        f.cancel()
-                    for f in pending:  # the running ones finish their files; the rest never start
-                        if f.cancelled():
-                            not_tried([futures[f]])
-                        else:
-                            r = f.result()
-                            record(r)
-                            done(r)
-                    break
-        except KeyboardInterrupt:
-            # Ctrl-C or SIGTERM: no new scene starts and the running ones stop at once; their
-            # temporaries are removed, so every output is as it was, or complete (an atomic
-            # rename happened): those are recorded, whether or not their result came back
-            for f in futures:
-                f.cancel()
-            for proc in list(getattr(pool, "_processes", {}).values()):
-                with contextlib.suppress(OSError):
-                    proc.kill()
-            pool.shutdown(wait=True, cancel_futures=True)
-            _remove_temporaries(todo)
-            seen = {r.output for r in results}
-            for fut, j in futures.items():
-                if j.output in seen:
-                    continue
-                if fut.done() and not fut.cancelled() and fut.exception() is None:
-                    r = fut.result()
-                    record(r)
-                    done(r)
-                elif _identity(j.output) not in (None, before[j.output]):
-                    r = JobResult(j.source, j.output, "converted", "finished as the batch was "
-                                  "interrupted", 0.0, note=j.note)
-                    record(r)
-                    done(r)
-            raise
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
-        return results
-    finally:
+    def run(self, j: Job) -> JobResult:
+        b = self.batch
+        return run_job(j, self.options, b.fmt, b.strict, b.limits, b.asset, b.fail_on, b.shard is None)
+
+    def submit(self, pool: ProcessPoolExecutor, j: Job):
+        b = self.batch
+        return pool.submit(run_job, j, self.options, b.fmt, b.strict, b.limits, b.asset, b.fail_on,
+                           b.shard is None)
+
+    def close(self, problems: Optional[List[str]]) -> None:
+        """Write the record (the journal's entries are in it then, and the journal goes)."""
+        assert self.journal is not None
         with contextlib.suppress(OSError):
-            journal.close()
+            self.journal.close()
         try:
-            if any(r.status == "converted" for r in results) or os.path.getsize(journal.name):
-                write_manifest(out_dir, manifest, shard)
+            if any(r.status == "converted" for r in self.results) or os.path.getsize(self.journal.name):
+                write_manifest(self.batch.out_dir, self.manifest, self.batch.shard)
             with contextlib.suppress(OSError):  # the record holds it all now
-                os.remove(journal.name)
+                os.remove(self.journal.name)
         except (OSError, MaxpathError) as e:  # a full disk: the outputs stand, complete
             if problems is not None:
-                problems.append(f"{record_file}: the batch record could not be written ({e}): the "
+                problems.append(f"{self.record_file}: the batch record could not be written ({e}): the "
                                 "next run converts this run's outputs again")
+
+
+def bake_all(jobs: List[Job], options, batch: BatchOptions,
+             on_result: Optional[Callable[[JobResult, int, int], None]] = None,
+             problems: Optional[List[str]] = None) -> List[JobResult]:
+    """Bake every job's scene into its output (in a process pool), each with ``options``; record
+    what each output was made from in the folder's record (the shard's own with
+    ``batch.shard``), so that a later run skips exactly the outputs that would not change.
+    ``on_result(result, done, total)`` hears of each job as it ends. What went wrong with the
+    record itself goes to ``problems``."""
+    run = _Run(jobs, options, batch, on_result)
+    _remove_temporaries(jobs)  # left by a run that was killed outright
+    todo = run.todo()
+    workers = batch.jobs or os.cpu_count() or 1
+    run.journal = open(journal_path(run.record_file), "a", encoding="utf-8")  # noqa: SIM115 (run.close)
+    try:
+        if workers == 1 or len(todo) <= 1:
+            _bake_here(run, todo)
+        else:
+            _bake_in_pool(run, todo, workers)
+        return run.results
+    finally:
+        run.close(problems)
+
+
+def _bake_here(run: _Run, todo: List[Job]) -> None:
+    for i, j in enumerate(todo):
+        r = run.run(j)
+        run.finished(r)
+        if run.batch.fail_fast and r.status == "failed":
+            run.not_tried(todo[i + 1:])
+            break
+
+
+def _bake_in_pool(run: _Run, todo: List[Job], workers: int) -> None:
+    before = {j.output: _identity(j.output) for j in todo}
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint, mp_context=_pool_context())
+    futures = {run.submit(pool, j): j for j in todo}
+    try:
+        pending = set(futures)
+        for fut in as_completed(futures):
+            pending.discard(fut)
+            r = fut.result()
+            run.finished(r)
+            if run.batch.fail_fast and r.status == "failed":
+                for f in pending:
+                    f.cancel()
+                for f in pending:  # the running ones finish their files; the rest never start
+                    if f.cancelled():
+                        run.not_tried([futures[f]])
+                    else:
+                        run.finished(f.result())
+                break
+    except KeyboardInterrupt:
+        _interrupted(run, pool, futures, before, todo)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _interrupted(run: _Run, pool: ProcessPoolExecutor, futures: dict, before: dict, todo: List[Job]) -> None:
+    """Ctrl-C or SIGTERM: no new scene starts and the running ones stop at once; their temporaries
+    are removed, so every output is as it was, or complete (an atomic rename happened): those are
+    recorded, whether or not their result came back."""
+    for f in futures:
+        f.cancel()
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        with contextlib.suppress(OSError):
+            proc.kill()
+    pool.shutdown(wait=True, cancel_futures=True)
+    _remove_temporaries(todo)
+    seen = {r.output for r in run.results}
+    for fut, j in futures.items():
+        if j.output in seen:
+            continue
+        if fut.done() and not fut.cancelled() and fut.exception() is None:
+            run.finished(fut.result())
+        elif _identity(j.output) not in (None, before[j.output]):
+            run.finished(JobResult(j.source, j.output, "converted", "finished as the batch was interrupted",
+                                   0.0, note=j.note))
+
+
+def plan(sources: Sequence[str], options, batch: BatchOptions, globs: Sequence[str] = DEFAULT_GLOBS,
+         report: Optional[str] = None) -> Tuple[List[Job], List[Job]]:
+    """Every job under ``sources`` and this run's share of them (``batch.shard``), after every
+    check that needs no scene read: the asset pattern, no output on a scene of the run, the
+    report's place; the output folder is made."""
+    every = find_jobs(sources, batch.out_dir, batch.fmt, globs)
+    if not every:
+        raise UsageError(f"no scenes found under {listing(sources, show=str)}")
+    found = batch.shard.select(every, batch.out_dir) if batch.shard else every
+    if batch.asset:
+        from .matching import check_asset_pattern
+        check_asset_pattern(batch.asset[1])
+    check_writes(every, batch.fmt, options)
+    if report:
+        from .atomic import check_report
+        records = [record_path(batch.out_dir, batch.shard), record_path(batch.out_dir)]
+        check_report(report, "--report", sources, globs, records + [j.output for j in every],
+                     creates=True)
+    os.makedirs(batch.out_dir, exist_ok=True)
+    if report:  # a farm's reports folder: made once the run is known to be good, as the outputs'
+        os.makedirs(os.path.dirname(os.path.abspath(report)), exist_ok=True)
+    return every, found
+
+
+def finish(results: List[JobResult], batch: BatchOptions, prune_orphans: bool = False,
+           report: Optional[str] = None) -> Tuple[List[Tuple[str, str]], List[str]]:
+    """After the jobs: the orphaned outputs (their source gone; removed with ``prune_orphans``)
+    and the report; returns (orphans, the ones removed)."""
+    orphans = find_orphans(batch.out_dir)
+    pruned = prune(batch.out_dir, orphans) if prune_orphans else []
+    if report:
+        write_report(report, results, batch.shard, [o for o in orphans if o[0] not in pruned], pruned)
+    return orphans, pruned
 
 
 def summary(results: List[JobResult]) -> Tuple[int, int, int, int]:

@@ -770,8 +770,7 @@ def validate(scenes, lenient, as_json, globs, quiet, verbose, **kw):
 @bake_options
 @verbosity_options
 @click.pass_context
-def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, globs, report, over,
-          onto, quiet, verbose, lenient, **kw):
+def batch(ctx, sources, **kw):
     """Convert every scene under SOURCES (files or folders, recursively) into OUT_DIR.
 
     Outputs mirror the sources' folders and are named STEM.FORMAT; two inputs with one stem
@@ -780,87 +779,88 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
     written from (recorded in OUT_DIR/.maxpath-batch.json). Exit 0 when every scene converted
     or was up to date, 1 when any failed (or was not tried), 2 on a usage error.
     """
-    _apply_verbosity(quiet, verbose)
+    verbosity = _apply_verbosity(kw.pop("quiet"), kw.pop("verbose"))
     from . import batch as b  # lazy: numpy, pxr
+    over, onto = kw.pop("over"), kw.pop("onto")
     if over and onto:
         raise UsageError("--over and --onto exclude each other")
     asset = ("over", over) if over else ("onto", onto) if onto else None
     given = given_options(ctx)
-    limits = limits_from(kw)
-    fail_on = failing_codes(kw)
+    run = dict(fmt=kw.pop("fmt"), out_dir=kw.pop("out_dir"), jobs=kw.pop("jobs") or 0, force=kw.pop("force"),
+               fail_fast=not kw.pop("keep_going"), strict=not kw.pop("lenient"), limits=limits_from(kw),
+               asset=asset, fail_on=failing_codes(kw))
+    shard, prune, report, globs = kw.pop("shard"), kw.pop("prune"), kw.pop("report"), kw.pop("globs")
     options = make_bake_options(kw)
-    _check_batch_options(fmt, options, asset, given)
-    split = b.Shard.parse(shard) if shard is not None else None
-    patterns = globs or b.DEFAULT_GLOBS
-    every_job = b.find_jobs(sources, out_dir, fmt, patterns)
-    if not every_job:
-        raise UsageError(f"no scenes found under {listing(sources, show=str)}")
-    found = split.select(every_job, out_dir) if split else every_job
-    if asset:
-        from .matching import check_asset_pattern
-        check_asset_pattern(asset[1])
-    b.check_writes(every_job, fmt, options)
-    if report:
-        from .atomic import check_report
-        records = [b.record_path(out_dir, split), b.record_path(out_dir)]
-        check_report(report, "--report", sources, patterns, records + [j.output for j in every_job],
-                     creates=True)
-    os.makedirs(out_dir, exist_ok=True)
-    if report:  # a farm's reports folder: made once the run is known to be good, as the outputs'
-        os.makedirs(os.path.dirname(os.path.abspath(report)), exist_ok=True)
-    verbosity = _settings().verbosity
-    tty = sys.stderr.isatty() and verbosity >= 0
+    _check_batch_options(run["fmt"], options, asset, given)
+    settings = b.BatchOptions(**run, shard=b.Shard.parse(shard) if shard is not None else None)
+    every_job, found = b.plan(sources, options, settings, globs or b.DEFAULT_GLOBS, report)
+    shown = _BatchLines(verbosity)
+    results = shown.run(found, options, settings)
+    orphans, pruned = b.finish(results, settings, prune, report)
+    if verbosity >= 0:
+        shown.summary(results, orphans, pruned, settings.shard, len(every_job), prune)
+    _, _, failed, not_tried = b.summary(results)
+    click.get_current_context().exit(ExitCode.DIFFERENT if failed or not_tried else ExitCode.OK)
 
-    def line(r):
+
+class _BatchLines:
+    """What ``batch`` prints: a progress bar on a terminal, else a line per converted or failed
+    scene as it ends (every scene and its warnings with -v), then the summary."""
+
+    def __init__(self, verbosity: int):
+        self.verbosity = verbosity
+        self.tty = sys.stderr.isatty() and verbosity >= 0
+
+    def line(self, r) -> str:
         extra = f" ({plural(len(r.warnings), 'warning')})" if r.warnings else ""
         if r.status == "failed":
             return f"failed: {r.message}"
         return f"{r.status}{extra}: {r.source} -> {r.output}"
 
-    def show(r):
-        if verbosity < 0 and r.status != "failed":
+    def show(self, r) -> None:
+        if self.verbosity < 0 and r.status != "failed":
             return
-        if r.status in ("converted", "failed") or verbosity >= 1:
-            click.echo(one_line(line(r)), err=True)
-        if verbosity >= 1:
+        if r.status in ("converted", "failed") or self.verbosity >= 1:
+            click.echo(one_line(self.line(r)), err=True)
+        if self.verbosity >= 1:
             for w in r.warnings:
                 click.echo(one_line(f"  warning: {w}"), err=True)
 
-    bar: Any = click.progressbar(length=len(found), label="baking", file=sys.stderr,
-                            item_show_func=lambda r: os.path.relpath(r.source) if r else "") if tty else None
+    def run(self, found, options, settings) -> list:
+        """Bake the jobs (batch.bake_all), showing each as it ends."""
+        from . import batch as b
+        bar: Any = click.progressbar(length=len(found), label="baking", file=sys.stderr,
+                                     item_show_func=lambda r: os.path.relpath(r.source) if r else "") \
+            if self.tty else None
 
-    def progress(r, done, total):
-        if bar is not None:
-            bar.update(1, r)
-        else:
-            show(r)
-
-    try:
-        if bar is not None:
-            bar.__enter__()
+        def progress(r, done, total):
+            if bar is not None:
+                bar.update(1, r)
+            else:
+                self.show(r)
         record_problems: List[str] = []
-        results = b.convert_all(found, options, fmt, jobs or 0, force, not keep_going,
-                                not lenient, progress, limits, asset, out_dir, fail_on, split,
-                                record_problems)
-    except KeyboardInterrupt:
-        if bar is not None:  # below the bar's line
-            click.echo("", err=True)
-        _say_interrupted(": finished outputs are complete, the others were not written")
-        raise click.exceptions.Exit(ExitCode.INTERRUPTED) from None
-    finally:
-        if bar is not None:
-            bar.__exit__(None, None, None)
-    for problem in record_problems:
-        warn(problem)
-    orphans = b.find_orphans(out_dir)
-    pruned = b.prune(out_dir, orphans) if prune else []
-    if report:
-        b.write_report(report, results, split, [o for o in orphans if o[0] not in pruned], pruned)
-    c, s, f, n = b.summary(results)
-    if verbosity >= 0:
-        if bar is not None:
+        try:
+            if bar is not None:
+                bar.__enter__()
+            results = b.bake_all(found, options, settings, progress, record_problems)
+        except KeyboardInterrupt:
+            if bar is not None:  # below the bar's line
+                click.echo("", err=True)
+            _say_interrupted(": finished outputs are complete, the others were not written")
+            raise click.exceptions.Exit(ExitCode.INTERRUPTED) from None
+        finally:
+            if bar is not None:
+                bar.__exit__(None, None, None)
+        for problem in record_problems:
+            warn(problem)
+        if bar is not None and self.verbosity >= 0:
             for r in results:
-                show(r)
+                self.show(r)
+        return results
+
+    def summary(self, results, orphans, pruned, split, scenes: int, prune: bool) -> None:
+        from . import batch as b
+        c, s, f, n = b.summary(results)
         renamed = b.renamed_groups(results)
         for g in renamed:  # only the collisions whose outputs this run wrote, once each
             click.echo(f"renamed: {', '.join(g['outputs'])}: {g['why']}", err=True)
@@ -872,14 +872,13 @@ def batch(ctx, sources, out_dir, fmt, jobs, shard, prune, force, keep_going, glo
         tail = f", {n} not tried" if n else ""
         kept = sum(len(g["outputs"]) for g in renamed)
         click.echo(f"{c} converted, {s} skipped, {f} failed{tail}"
-                   + (f" (shard {split.index}/{split.count} of {len(every_job)} scenes)"
-                      if split else "")
-                   + (f"; {plural(warned, 'warning')} (-v lists them)" if warned and verbosity < 1 else "")
+                   + (f" (shard {split.index}/{split.count} of {scenes} scenes)" if split else "")
+                   + (f"; {plural(warned, 'warning')} (-v lists them)"
+                      if warned and self.verbosity < 1 else "")
                    + (f"; {plural(len(orphans) - len(pruned), 'orphaned output')}"
                       if len(orphans) > len(pruned) else "")
                    + (f"; {plural(len(pruned), 'orphaned output')} removed" if pruned else "")
                    + (f"; {plural(kept, 'output')} keep their input's extension" if kept else ""), err=True)
-    click.get_current_context().exit(ExitCode.DIFFERENT if f or n else ExitCode.OK)
 
 
 @main.command("batch-merge")
