@@ -11,7 +11,7 @@ import math
 import os
 import sys
 import time
-from dataclasses import fields, replace
+from dataclasses import dataclass, fields
 from typing import Any, List, Optional
 
 import click
@@ -20,7 +20,7 @@ from . import __version__
 from .errors import ExitCode, MaxpathError, UsageError
 from .formats import FAMILIES, FORMATS, format_for
 from .options import BakeOptions, FrameOptions, Limits, ReduceOptions
-from .text import listing, one_line, plural, quote
+from .text import listing, one_line, plural
 
 # the comparison defaults, without importing numpy (a test holds them equal to comparison's)
 DEFAULT_POS_TOL = 1e-3
@@ -408,20 +408,23 @@ def make_bake_options(kw: dict):
 @bake_options
 @verbosity_options
 @click.pass_context
-def bake(ctx, scene, output, fmt, over, onto, map_file, dry_run, quiet, verbose, lenient, **kw):
+def bake(ctx, scene, output, **kw):
     """Bake SCENE's constrained objects into a USD or glTF file, or onto your own asset.
 
     With --over ASSET the output is a USD layer of overs on the asset's prims (matched by the
     scene's prim_path, --map, or name); with --onto MODEL it is a copy of the glTF model with
     the motion added to its nodes (matched by gltf_node, --map, or name).
     """
-    _apply_verbosity(quiet, verbose)
+    _apply_verbosity(kw.pop("quiet"), kw.pop("verbose"))
     from .pipeline import bake as run_bake  # lazy: numpy (pxr comes with the USD writer)
     t0 = time.perf_counter()
+    fmt, over, onto, lenient = kw.pop("fmt"), kw.pop("over"), kw.pop("onto"), kw.pop("lenient")
     format_for(output, fmt)  # a bad extension is reported before any work
     if over and onto:
         raise UsageError("--over and --onto exclude each other")
-    if (map_file or dry_run) and not (over or onto):
+    asset = _AssetRequest("over" if over else "onto", over or onto or "", kw.pop("map_file"),
+                          kw.pop("dry_run"))
+    if (asset.map_file or asset.dry_run) and not (over or onto):
         raise UsageError("--map and --dry-run go with --over or --onto")
     given = given_options(ctx)
     limits = limits_from(kw)
@@ -433,7 +436,7 @@ def bake(ctx, scene, output, fmt, over, onto, map_file, dry_run, quiet, verbose,
     from .gate import warning_check
     check = warning_check(fail_on, scene, loaded)  # the load's warnings count too, as in batch
     if over or onto:
-        report = _bake_onto_asset(sc, output, fmt, options, over, onto, map_file, dry_run, check, given)
+        report = _bake_onto_asset(sc, output, fmt, options, asset, check, given)
         if report is None:
             return
     else:
@@ -468,15 +471,25 @@ def _bake_details(sc, report, options, asset) -> None:
     info("  warnings: " + (", ".join(f"{c} x{n}" for c, n in sorted(codes.items())) or "none"), 1)
 
 
-def _bake_onto_asset(sc, output, fmt, options, over, onto, map_file, dry_run, check, given):
+@dataclass(frozen=True)
+class _AssetRequest:
+    """bake --over / --onto as given: the mode, the asset, --map and --dry-run."""
+    mode: str
+    path: str  # "" without --over or --onto
+    map_file: Optional[str]
+    dry_run: bool
+
+
+def _bake_onto_asset(sc, output, fmt, options, asset: _AssetRequest, check, given):
     """bake --over / --onto; with --dry-run print the plan and return None."""
     from .assets import AssetTarget, bake_onto_asset  # lazy: numpy, pxr
     from .matching import read_map  # lazy: kept with the modes that use it
     known = [o.name for o in sc.objects] + [n.name for n in sc.nodes]
-    mapping = tuple(read_map(map_file, known).items()) if map_file else ()
-    target = AssetTarget("over" if over else "onto", over or onto, mapping)
-    result = bake_onto_asset(sc, output, target, options, fmt, dry_run=dry_run, check=check, given=given)
-    if dry_run:
+    mapping = tuple(read_map(asset.map_file, known).items()) if asset.map_file else ()
+    target = AssetTarget(asset.mode, asset.path, mapping)
+    result = bake_onto_asset(sc, output, target, options, fmt, dry_run=asset.dry_run, check=check,
+                             given=given)
+    if asset.dry_run:
         n = len(result.mapping)
         click.echo(f"{target.path}: {n} node{'' if n == 1 else 's'} would receive motion")
         for line in result.mapping:
@@ -608,16 +621,17 @@ def print_diff(result, as_json: bool):
               help="Also write an offline page (as maxpath view's): both motions in one view, a plot "
                    "per object of the differences, the worst frame, the verdict.")
 @verbosity_options
-def diff(a, b, pos_tol, rot_tol_deg, frames, objects, as_json, lenient, quiet, verbose, html_report, **kw):
+def diff(a, b, **kw):
     """Compare two baked motions: scenes, USD or glTF files, in any combination.
 
     Objects are matched by source name, q and -q are the same rotation, glTF is read back into
     3ds Max's axes. Exit 0 within tolerance, 1 on differences, 2 on errors.
     """
-    _apply_verbosity(quiet, verbose)
-    from .comparison import compare, load_tracks  # lazy: numpy
+    _apply_verbosity(kw.pop("quiet"), kw.pop("verbose"))
+    from .comparison import compare, load_tracks, only_objects  # lazy: numpy
     from .timeline import frame_range  # lazy: numpy
-    rng = parse_frames(frames)
+    lenient, html_report, objects = kw.pop("lenient"), kw.pop("html_report"), kw.pop("objects")
+    rng = parse_frames(kw.pop("frames"))
     fr = None if rng is None else frame_range(*rng)
     limits = limits_from(kw)
     if html_report:
@@ -628,22 +642,17 @@ def diff(a, b, pos_tol, rot_tol_deg, frames, objects, as_json, lenient, quiet, v
     for w in tracks_a.warnings + tracks_b.warnings:
         warn(f"{w.file}: {w.message}" if w.file else w.message)
     if objects:
-        for name in objects:
-            if name not in tracks_a.tracks and name not in tracks_b.tracks:
-                known = sorted(set(tracks_a.tracks) | set(tracks_b.tracks))
-                raise UsageError(f"--object: {quote(name)} is in neither file (objects: {listing(known)})")
-        tracks_a, tracks_b = (replace(t, tracks={n: v for n, v in t.tracks.items() if n in objects})
-                              for t in (tracks_a, tracks_b))
+        tracks_a, tracks_b = only_objects(tracks_a, tracks_b, objects)
     scene_units = [t.meters_per_unit for t, p in ((tracks_a, a), (tracks_b, b))
                    if p.lower().endswith((".json", ".xml"))]
     units = scene_units[0] if scene_units else None
-    result = compare(tracks_a, tracks_b, pos_tol, rot_tol_deg, units=units)
+    result = compare(tracks_a, tracks_b, kw.pop("pos_tol"), kw.pop("rot_tol_deg"), units=units)
     if html_report:
         from .atomic import write_bytes_atomic
         from .view.page import diff_report
         write_bytes_atomic(html_report, diff_report(a, b, result, rng, not lenient, limits))
         info(f"wrote {html_report}")
-    print_diff(result, as_json)
+    print_diff(result, kw.pop("as_json"))
 
 
 def _existing(path):
@@ -665,13 +674,13 @@ def _existing(path):
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors.")
 @verbosity_options
-def verify(scenes, pos_tol, rot_tol_deg, report, as_json, lenient, quiet, verbose, **kw):
+def verify(scenes, pos_tol, rot_tol_deg, report, as_json, lenient, **kw):
     """Compare the evaluation with the transforms 3ds Max recorded in the scenes' reference
     blocks. SCENES are scene files or folders (an exporter self-test folder, whose
     selftest.json says what each case probes): with more than one scene, a summary, and which
     of the exporter's assumptions the failures point to. Exit 0 when every scene matches, 1 on
     differences, 2 when a scene cannot be read."""
-    _apply_verbosity(quiet, verbose)
+    _apply_verbosity(kw.pop("quiet"), kw.pop("verbose"))
     limits = limits_from(kw)
     if len(scenes) == 1 and not os.path.isdir(scenes[0]) and report is None:
         from .verification import verify as run_verify  # lazy: numpy

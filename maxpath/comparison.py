@@ -3,17 +3,18 @@ and ``maxpath verify``. The comparison is a library function returning a result 
 users' own tests can assert on baked outputs."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import List, Optional, Tuple
+from dataclasses import dataclass, field, replace
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .text import shown
+from .errors import UsageError
 from .evaluation import evaluate
 from .formats import reader_for
 from .options import Limits
 from .readers import load_scene
 from .rotations import rotation_angle_deg
+from .text import listing, quote, shown
 from .tracks import TrackSet, from_evaluation
 
 FRAME_MATCH = 1e-6  # frames closer than this are the same frame
@@ -255,3 +256,15 @@ def load_tracks(path: str, frames=None, lenient: bool = False, limits=None) -> T
         return reader(path, frames)
     scene = load_scene(path, strict=not lenient, limits=limits or Limits())
     return from_evaluation(evaluate(scene, frames=frames), path)
+
+
+def only_objects(a: TrackSet, b: TrackSet, objects: Sequence[str]) -> Tuple[TrackSet, TrackSet]:
+    """Both sides' tracks of ``objects`` only (diff --object); a name in neither side is a
+    UsageError naming it."""
+    for name in objects:
+        if name not in a.tracks and name not in b.tracks:
+            known = sorted(set(a.tracks) | set(b.tracks))
+            raise UsageError(f"--object: {quote(name)} is in neither file (objects: {listing(known)})")
+    keep = set(objects)
+    return (replace(a, tracks={n: v for n, v in a.tracks.items() if n in keep}),
+            replace(b, tracks={n: v for n, v in b.tracks.items() if n in keep}))

@@ -416,70 +416,89 @@ def _check_manifest(doc: dict, path: str) -> None:
         probes_of(case.get("probes"), f"{where}/probes", path)
 
 
+@dataclass
+class _Manifests:
+    """What the self-test folders' manifests say: each listed case by its file, the cases
+    refused as expected (nothing was written for them), and the run's own facts."""
+    cases: Dict[str, dict] = field(default_factory=dict)
+    listed: List[Tuple[str, str]] = field(default_factory=list)  # (file, case label)
+    refusals: List[SceneCheck] = field(default_factory=list)
+    measured: Dict[str, str] = field(default_factory=dict)
+    application: Optional[str] = None
+
+
+def _read_manifests(paths: Sequence[str]) -> _Manifests:
+    out = _Manifests()
+    for p in paths:
+        doc = _manifest(p) if os.path.isdir(p) else None
+        if doc is None:
+            continue
+        if isinstance(doc.get("application"), str):
+            out.application = doc["application"]
+        if isinstance(doc.get("measured"), dict):
+            out.measured.update((str(k), str(v)) for k, v in doc["measured"].items())
+        for case in doc["cases"]:
+            if not isinstance(case, dict) or not isinstance(case.get("file"), str):
+                continue
+            full = os.path.normpath(os.path.join(p, case["file"]))
+            if case.get("refused_as_expected") is True:  # nothing written, as it must be
+                why = case.get("refusal")
+                out.refusals.append(SceneCheck(full, case=str(case.get("case", case["file"])),
+                                               probes=tuple(case.get("probes") or ()),  # checked
+                                               untouched=case.get("scene_untouched"), refused=True,
+                                               refusal=why if isinstance(why, str) else None))
+                continue
+            out.cases[full] = case
+            out.listed.append((full, str(case.get("case", case["file"]))))
+    return out
+
+
+def _check_scene(path: str, case: dict, pos_tol: Optional[float], rot_tol_deg: float, lenient: bool,
+                 limits) -> SceneCheck:
+    """One scene verified against its reference blocks (an unreadable one: its error recorded)."""
+    from .errors import MaxpathError
+    from .readers import load_scene
+    check = SceneCheck(path, case=case.get("case"), probes=tuple(case.get("probes") or ()),
+                       untouched=case.get("scene_untouched"), in_scope=case.get("in_scope"))
+    try:
+        scene = load_scene(path, strict=not lenient, **({} if limits is None else {"limits": limits}))
+        src: dict = dict(scene.source or {})
+        check.export_warnings = tuple(str(w) for w in src.get("warnings") or ())
+        check.application = src.get("application")
+        check.exporter = src.get("exporter")
+        selftest = src.get("selftest")
+        if isinstance(selftest, dict):  # the file says which case it is, too
+            named = selftest.get("case")
+            check.case = check.case or (named if isinstance(named, str) else None)
+            check.probes = check.probes or probes_of(selftest.get("probes"), "/source/selftest/probes", path)
+        if any(o.reference is not None for o in list(scene.objects) + list(scene.nodes) if
+               not isinstance(o, Node) or o.computed):
+            check.result = verify(scene, pos_tol, rot_tol_deg)
+        else:
+            check.skipped = True
+    except MaxpathError as e:
+        check.error = str(e)
+    return check
+
+
 def verify_paths(paths: Sequence[str], pos_tol: Optional[float] = None,
                  rot_tol_deg: float = DEFAULT_ROT_TOL_DEG, lenient: bool = False,
                  limits=None) -> FolderVerification:
     """Verify every scene given or found under the folders given; a scene that cannot be read
     is reported, not raised. A self-test folder's manifest adds each case's probes."""
     from .scene_files import DEFAULT_GLOBS, scene_files  # the same walk as batch and validate
-    from .errors import MaxpathError
-    from .readers import load_scene
-    cases: Dict[str, dict] = {}
-    listed: List[Tuple[str, str]] = []
-    refusals: List[SceneCheck] = []
-    measured: Dict[str, str] = {}
-    application = None
-    for p in paths:
-        if os.path.isdir(p):
-            doc = _manifest(p)
-            if doc is not None:
-                if isinstance(doc.get("application"), str):
-                    application = doc["application"]
-                if isinstance(doc.get("measured"), dict):
-                    measured.update((str(k), str(v)) for k, v in doc["measured"].items())
-                for case in doc["cases"]:
-                    if not isinstance(case, dict) or not isinstance(case.get("file"), str):
-                        continue
-                    full = os.path.normpath(os.path.join(p, case["file"]))
-                    if case.get("refused_as_expected") is True:  # nothing written, as it must be
-                        why = case.get("refusal")
-                        refusals.append(SceneCheck(full, case=str(case.get("case", case["file"])),
-                                                   probes=tuple(case.get("probes") or ()),  # checked
-                                                   untouched=case.get("scene_untouched"), refused=True,
-                                                   refusal=why if isinstance(why, str) else None))
-                        continue
-                    cases[full] = case
-                    listed.append((full, str(case.get("case", case["file"]))))
+    manifests = _read_manifests(paths)
+    application = manifests.application
     checks = []
     for path in scene_files(paths, DEFAULT_GLOBS):
         if os.path.basename(path) == SELFTEST_MANIFEST:
             continue
-        case = cases.get(os.path.normpath(path), {})
-        check = SceneCheck(path, case=case.get("case"), probes=tuple(case.get("probes") or ()),
-                           untouched=case.get("scene_untouched"), in_scope=case.get("in_scope"))
-        try:
-            scene = load_scene(path, strict=not lenient, **({} if limits is None else {"limits": limits}))
-            src: dict = dict(scene.source or {})
-            check.export_warnings = tuple(str(w) for w in src.get("warnings") or ())
-            check.application = src.get("application")
-            check.exporter = src.get("exporter")
-            selftest = src.get("selftest")
-            if isinstance(selftest, dict):  # the file says which case it is, too
-                named = selftest.get("case")
-                check.case = check.case or (named if isinstance(named, str) else None)
-                check.probes = check.probes or probes_of(selftest.get("probes"),
-                                                         "/source/selftest/probes", path)
-            if any(o.reference is not None for o in list(scene.objects) + list(scene.nodes) if
-                   not isinstance(o, Node) or o.computed):
-                check.result = verify(scene, pos_tol, rot_tol_deg)
-            else:
-                check.skipped = True
-        except MaxpathError as e:
-            check.error = str(e)
+        check = _check_scene(path, manifests.cases.get(os.path.normpath(path), {}), pos_tol, rot_tol_deg,
+                             lenient, limits)
         application = application or check.application
         checks.append(check)
     seen = {os.path.normpath(c.file) for c in checks}
-    missing = [label for full, label in listed if full not in seen]
+    missing = [label for full, label in manifests.listed if full not in seen]
     if not missing and all(c.skipped for c in checks):
         raise UsageError(f"{', '.join(paths)}: no scene with a reference block to verify")
-    return FolderVerification(checks + refusals, missing, application, measured)
+    return FolderVerification(checks + manifests.refusals, missing, application, manifests.measured)
