@@ -527,19 +527,22 @@ def test_a_version_4_scene_bakes_as_its_version_3_twin(tmp_path):
     scene that gives the constants (USD and glTF; maxpath diff compares the two)."""
     from click.testing import CliRunner
     from maxpath.cli import main
-    layers = [{"look_at": {"targets": [{"node": "T"}], "relative": True, "relative_offset": q_about("y", 25)}},
+    layers = [{"look_at": {"targets": [{"node": "T"}], "relative": True,
+                           "relative_offset": q_about("y", 25)}},
               {"rotation": q_about("z", 40), "weight": 60}]
     obj = {"name": "Eye", "path_constraint": {"paths": [{"shape": "Road", "weight": weight_off_at(8)}],
                                               "relative": True, "relative_offset": [0, 3, 1]},
            "rotation_list": {"layers": layers}, "local_scale": [1, 2, 1]}
     v3 = tree([obj], [{"name": "T", "transform": [[1, 0, 0], [0, 1, 0], [0, 0, 1], [30, 40, 5]]}], version=3)
-    v4 = scalar_anchors.anchor_tree(v3, {"Eye": [("path_constraint", "relative_offset"),
-                                                 ("rotation_list", "layers", 0, "look_at", "relative_offset")]}, [0, 4])
+    unknowns = {"Eye": [("path_constraint", "relative_offset"),
+                        ("rotation_list", "layers", 0, "look_at", "relative_offset")]}
+    v4 = scalar_anchors.anchor_tree(v3, unknowns, [0, 4])
     for name, t in (("v3", v3), ("v4", v4)):
         (tmp_path / f"{name}.json").write_text(json.dumps(t))
     for ext in ("usda", "gltf"):
         for name in ("v3", "v4"):
-            r = CliRunner().invoke(main, ["bake", str(tmp_path / f"{name}.json"), "-o", str(tmp_path / f"{name}.{ext}")])
+            r = CliRunner().invoke(main, ["bake", str(tmp_path / f"{name}.json"),
+                                          "-o", str(tmp_path / f"{name}.{ext}")])
             assert r.exit_code == 0, r.output
         r = CliRunner().invoke(main, ["diff", str(tmp_path / f"v3.{ext}"), str(tmp_path / f"v4.{ext}"),
                                       "--pos-tol", "1e-5", "--rot-tol-deg", "1e-4"])
