@@ -6,13 +6,16 @@ from typing import List
 
 from .text import shown
 from .evaluation import evaluate
-from .timeline import scene_frames, scene_range
+from .timeline import frame_count, scene_range
 from .model import (ConstantCurve, Inherit, KeyedCurve, LookAt, Node, PathConstraint, PositionList,
                     PositionValue, RotationList, SampledCurve, SampledMatrices, SampledQuaternions,
                     SampledVectors, Scene, SceneObject)
 
 UNIT_NAMES = {0.0254: "inch", 0.3048: "foot", 0.001: "millimeter", 0.01: "centimeter", 1.0: "meter",
               1000.0: "kilometer", 1609.344: "mile"}
+# the frames info evaluates for its warnings at most: a longer range (0..1e15 is a valid scene)
+# is counted, never allocated, and its warnings come from this many frames spread over it
+INFO_FRAMES = 100_000
 FLAGS = ("follow", "bank", "allow_upside_down", "constant_velocity", "loop", "relative", "flip")
 
 
@@ -113,12 +116,18 @@ def _node(n: Node) -> dict:
 def describe(scene: Scene) -> dict:
     """The facts, as a JSON-ready dictionary."""
     start, end = scene_range(scene)
-    frames = scene_frames(scene)
+    count = max(frame_count(start, end, 1.0), 0)
     mpu = scene.units.meters_per_unit
-    ev = evaluate(scene)
+    if count <= INFO_FRAMES:
+        ev = evaluate(scene)
+        warned_over = count
+    else:  # counted, not allocated: the warnings of frames spread over the range
+        import numpy as np
+        ev = evaluate(scene, frames=np.linspace(start, end, INFO_FRAMES))
+        warned_over = INFO_FRAMES
     return {
         "file": scene.file, "version": scene.version, "fps": scene.time.fps,
-        "frames": {"start": start, "end": end, "count": len(frames)},
+        "frames": {"start": start, "end": end, "count": count, "evaluated": warned_over},
         "meters_per_unit": mpu, "unit": UNIT_NAMES.get(mpu),
         "source": dict(scene.source),
         "shapes": [{"name": s.name, "splines": len(s.splines), "closed": s.splines[0].closed,
@@ -134,7 +143,7 @@ def render(info: dict) -> List[str]:
     unit = f" ({info['unit']})" if info["unit"] else ""
     f = info["frames"]
     lines = [f"{info['file'] or 'scene'}: format {info['version']}, {info['fps']:g} fps, frames "
-             f"{f['start']:g}..{f['end']:g} ({f['count']} frames), "
+             f"{f['start']:g}..{f['end']:g} ({f['count']:,} frames), "
              f"1 unit = {info['meters_per_unit']:g} m{unit}"]
     plain = {k: v for k, v in info["source"].items() if not isinstance(v, (list, dict))}
     if plain:
@@ -176,6 +185,10 @@ def render(info: dict) -> List[str]:
             value = ", ".join(f"{v:.9g}" for v in solved["value"])
             lines.append(f"    {solved['field']} = [{value}], solved from the anchor at "
                          f"{solved['anchor_time']:g}")
-    lines.append(f"warnings ({len(info['warnings'])}):" if info["warnings"] else "warnings: none")
+    f = info["frames"]
+    spread = (f" (from {f['evaluated']:,} frames spread over the range's {f['count']:,})"
+              if f.get("evaluated", f["count"]) < f["count"] else "")
+    lines.append(f"warnings ({len(info['warnings'])}){spread}:" if info["warnings"]
+                 else f"warnings: none{spread}")
     lines += [f"  {w}" for w in info["warnings"]]
     return lines
