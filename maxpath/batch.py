@@ -6,7 +6,6 @@ Outputs are written atomically, so an interrupted batch leaves only complete fil
 from __future__ import annotations
 
 import contextlib
-import fnmatch
 import glob
 import hashlib
 import json
@@ -29,7 +28,7 @@ from .diagnostics import Diagnostic, in_file
 from .gate import warning_check
 from .pipeline import bake
 from .readers import load_scene
-from .scene_files import DEFAULT_GLOBS, is_selftest_manifest
+from .scene_files import DEFAULT_GLOBS, walk_scenes
 from .shards import Shard
 from .text import listing
 
@@ -75,13 +74,8 @@ def find_jobs(sources: Sequence[str], out_dir: str, fmt: str,
             continue
         if not os.path.isdir(src):
             raise UsageError(f"{src}: no such file or folder")
-        for root, dirs, names in os.walk(src):
-            dirs[:] = sorted(d for d in dirs if os.path.abspath(os.path.join(root, d)) != out_abs
-                             and not d.startswith("."))
-            for name in sorted(names):
-                path = os.path.join(root, name)
-                if any(fnmatch.fnmatch(name, g) for g in globs) and not is_selftest_manifest(path):
-                    found.append((path, os.path.relpath(path, src)))
+        for path in walk_scenes(src, globs, skip_folder=out_abs):  # an output folder inside it: not read
+            found.append((path, os.path.relpath(path, src)))
     by_output: dict = {}
     for source, rel in found:
         by_output.setdefault(os.path.splitext(rel)[0], []).append((source, rel))

@@ -287,3 +287,24 @@ def test_a_merged_report_is_the_report_of_one_unsplit_batch(tmp_path):
     merged = timeless(json.loads((tmp_path / "m.json").read_text()), tmp_path / "split")
     assert merged == timeless(json.loads((tmp_path / "one.json").read_text()), tmp_path / "one")
     assert [len(g["outputs"]) for g in merged["renamed"]] == [2]
+
+
+def test_maxpaths_own_files_are_never_scenes(tmp_path):
+    """A batch written into its own source folder: its record, journal, reports, temporaries,
+    value-clip folders and outputs are never read as scenes, by batch or by validate."""
+    src = tmp_path / "lib"
+    _library(src, 3)
+    r = run("batch", src, "-o", src, "--format", "usda", "--clip-frames", "40")
+    assert r.exit_code == 0 and "3 converted" in r.stderr, r.output
+    assert any(p.name.endswith(".clips") for p in src.rglob("*"))
+    assert run("batch", src, "-o", src, "--format", "usda", "--clip-frames", "40",
+               "--report", tmp_path / "r.json").exit_code == 0
+    shutil.copy(tmp_path / "r.json", src / "report.json")                      # a report
+    (src / ".shot00.maxpath-0123abcd.tmp.json").write_text("{")                  # a temporary
+    (src / ".maxpath-batch.shard-1-of-2.journal.jsonl").write_text("{}\n")      # a journal
+    r = run("batch", src, "-o", src, "--format", "usda", "--clip-frames", "40", "--glob", "*.json",
+            "--glob", "*.usda", "--glob", "*.jsonl")
+    assert r.exit_code == 0, r.output
+    assert "0 converted, 3 skipped, 0 failed" in r.stderr, r.stderr
+    r = run("validate", src, "--glob", "*.json", "--glob", "*.usda")
+    assert r.exit_code == 0, r.output
