@@ -31,10 +31,23 @@ def pytest_configure(config):
                                        "`pytest -m \"not slow\"` is the quick subset")
 
 
+# Modules whose tests start whole processes (the command line as a user runs it, a batch's
+# pool, a kill, a browser, a wheel build, the exporter's checker) or time their linearity:
+# `pytest -m "not slow"` leaves them to the whole suite.
+SLOW_MODULES = {
+    "test_allocator", "test_bad_inputs", "test_bad_usage", "test_exporter_install",
+    "test_exporter_syntax", "test_file_safety", "test_first_use", "test_full_disk",
+    "test_hostile_batch", "test_hostile_files", "test_pipeline_commands", "test_user_errors",
+    "test_value_clips", "test_view_browser", "test_view_build", "test_worker",
+}
+
+
 def pytest_collection_modifyitems(config, items):
-    """Every hypothesis test is slow: the profile (dev, ci, long) sets its length, not the test."""
+    """Every hypothesis test is slow (the profile, dev, ci or long, sets its length), and every
+    test of SLOW_MODULES."""
     for item in items:
-        if getattr(getattr(item, "obj", None), "is_hypothesis_test", False):
+        module = item.module.__name__.rsplit(".", 1)[-1] if getattr(item, "module", None) else ""
+        if getattr(getattr(item, "obj", None), "is_hypothesis_test", False) or module in SLOW_MODULES:
             item.add_marker(pytest.mark.slow)
 
 
