@@ -12,6 +12,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from .model import BezierKey, ConstantCurve, Curve, KeyedCurve, SampledCurve
+from .text import plural
 from .timebase import Timebase
 
 THIRD = 1.0 / 3.0
@@ -545,3 +546,15 @@ def _linear_at(seg, i, s, t):
 
 
 _EVALUATORS = {"linear": _linear_at, "bezier": _bezier_at, "tcb": _tcb_at}
+
+
+def curve_text(curve: Curve) -> str:
+    """A float controller in a few words, as ``maxpath info`` prints it: its constant, its
+    sample count, or its key type and count (with its out-of-range types when not constant)."""
+    if isinstance(curve, ConstantCurve):
+        return f"{curve.value:g}"
+    if isinstance(curve, SampledCurve):
+        return f"sampled ({len(curve.values)} samples)"
+    ort = "" if (curve.ort_before, curve.ort_after) == ("constant", "constant") else \
+        f", out of range {curve.ort_before}/{curve.ort_after}"
+    return f"{curve.type} ({plural(len(curve.keys), 'key')}{ort})"

@@ -12,15 +12,15 @@ Every group evaluates (member, tick) rows. Numpy only.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Dict, Hashable, List, Optional, Protocol, Sequence, Tuple, Union
+from typing import Dict, FrozenSet, Hashable, List, Optional, Protocol, Sequence, Tuple, Union
 
 import numpy as np
 
-from .controllers import PerMember, RowError, Rows, Running, Worlds, position_kind, rotation_kind
+from .controllers import (PerMember, RowError, Rows, Running, Target, Worlds, position_kind,
+                          reading_models, rotation_kind)
 from .curves import stack_curves
 from .sampled_tracks import LocalScale, NodeTransform, sheared_samples_text
-from .model import (INHERIT_ALL, Inherit, Node, PathConstraint, RotationValue, SampledMatrices,
-                    SampledQuaternions, SampledVectors, SceneObject)
+from .model import INHERIT_ALL, Inherit, Node, SampledMatrices, SampledVectors, SceneObject
 from .controllers.vectors import VectorTrack
 
 ORTHOGONAL = 1e-6        # 12.3's precondition: rows of P3 mutually orthogonal within this
@@ -133,8 +133,8 @@ class Group(Protocol):
 
 def group_key(entity: Entity) -> Hashable:
     """Entities with equal keys are evaluated together as one array of (entity, frame) rows:
-    objects whose controllers are of kinds that group, with the same parent and inheritance;
-    plain children with static local transforms under one parent."""
+    objects whose controllers are of kinds that group (each kind's ``group_key``), with the same
+    parent and inheritance; plain children with static local transforms under one parent."""
     if type(entity) is not SceneObject:
         assert isinstance(entity, Node)
         if entity.local_transform is not None and not isinstance(entity.local_transform, SampledMatrices):
@@ -142,38 +142,55 @@ def group_key(entity: Entity) -> Hashable:
             return ("child", entity.parent is None, entity.inherit)
         return ("alone", entity.name)
     position, rotation = entity.position, entity.rotation
-    if type(position) is PathConstraint and type(rotation) is RotationValue:
-        # the usual object (every version 1 and 2 one), keyed without the kinds' own tuples: a
-        # crowd's planning allocates one key per object (what PathKind and RotationValueKind say)
-        if type(rotation.value) is SampledQuaternions or type(entity.local_scale) is SampledVectors:
-            return ("alone", entity.name)
-        paths = position.paths
-        shapes = paths[0].shape if len(paths) == 1 else tuple([p.shape for p in paths])
-        return ("PathConstraint", shapes, len(paths), position.constant_velocity, position.follow,
-                position.bank, position.allow_upside_down, position.loop, position.relative,
-                position.axis, position.flip, entity.parent,
-                None if entity.inherit is INHERIT_ALL else _inherit_key(entity.inherit))
-    pk = position_kind(entity.position).group_key(entity.position)
-    rk = rotation_kind(entity.rotation).group_key(entity.rotation)
+    pk = position_kind(position).group_key(position)
+    rk = rotation_kind(rotation).group_key(rotation)
     if pk is None or rk is None or type(entity.local_scale) is SampledVectors:
         return ("alone", entity.name)
-    return (type(entity.position).__name__, pk, type(entity.rotation).__name__, rk, entity.parent,
-            entity.inherit)
+    return (type(position).__name__, pk, type(rotation).__name__, rk, entity.parent,
+            None if entity.inherit is INHERIT_ALL else _inherit_key(entity.inherit))
 
 
-def _inherit_key(inherit: Inherit):
+def _inherit_key(inherit: Inherit) -> Optional[Inherit]:
     return None if inherit is INHERIT_ALL or inherit == INHERIT_ALL else inherit
 
 
-def depends_on(entity: Entity) -> Tuple[str, ...]:
-    """The entities whose world matrices an entity's evaluation reads (section 13)."""
-    deps = [] if entity.parent is None else [entity.parent]
+LEGACY_ITSELF = "looks at itself (3ds Max refuses that)"
+
+
+def reads(entity: Entity) -> Tuple[Target, ...]:
+    """The entities besides its parent whose world matrices an entity's evaluation reads
+    (section 13), as its controllers' kinds name them, each field a JSON pointer below the
+    entity ("look_at/targets/0/node"); a node's legacy LookAt controller reads its target."""
     if isinstance(entity, Node):
-        if entity.look_at_controller is not None:
-            deps.append(entity.look_at_controller.target)
-        return tuple(dict.fromkeys(deps))
-    deps += position_kind(entity.position).depends_on(entity.position)
-    deps += rotation_kind(entity.rotation).depends_on(entity.rotation)
+        ctrl = entity.look_at_controller
+        if ctrl is None:
+            return ()
+        return (Target("look_at_controller/target", ctrl.target, True, LEGACY_ITSELF),)
+    out: Tuple[Target, ...] = ()
+    reading = reading_models()
+    for spec, kind in ((entity.position, position_kind(entity.position)),
+                       (entity.rotation, rotation_kind(entity.rotation))):
+        if type(spec) in reading:
+            out += tuple(Target(f"{kind.field}/{t.field}", t.name, t.aimed, t.itself)
+                         for t in kind.targets(spec))
+    return out
+
+
+def reads_others(entity: Entity, reading: Optional[FrozenSet[type]] = None) -> bool:
+    """The entity may read entities besides its parent (a cheap test by its kinds, so that a
+    crowd of plain objects does not pay for :func:`reads`); ``reading``: the
+    :func:`~maxpath.controllers.reading_models`, when the caller has them already."""
+    if type(entity) is not SceneObject:
+        return entity.look_at_controller is not None  # type: ignore[union-attr]
+    reading = reading_models() if reading is None else reading
+    return type(entity.position) in reading or type(entity.rotation) in reading
+
+
+def depends_on(entity: Entity) -> Tuple[str, ...]:
+    """The entities whose world matrices an entity's evaluation reads (section 13): its parent,
+    then what its controllers read."""
+    deps = [] if entity.parent is None else [entity.parent]
+    deps += [t.name for t in reads(entity)]
     return tuple(dict.fromkeys(deps))
 
 

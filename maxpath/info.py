@@ -6,9 +6,9 @@ from typing import List
 
 from .text import shown
 from .evaluation import evaluate
+from .curves import curve_text
 from .timeline import frame_count, scene_range
-from .model import (ConstantCurve, Inherit, KeyedCurve, LookAt, Node, PathConstraint, PositionList,
-                    PositionValue, RotationList, SampledCurve, SampledMatrices, SampledQuaternions,
+from .model import (ConstantCurve, Inherit, Node, PathConstraint, SampledMatrices, SampledQuaternions,
                     SampledVectors, Scene, SceneObject)
 
 UNIT_NAMES = {0.0254: "inch", 0.3048: "foot", 0.001: "millimeter", 0.01: "centimeter", 1.0: "meter",
@@ -19,18 +19,6 @@ INFO_FRAMES = 100_000
 FLAGS = ("follow", "bank", "allow_upside_down", "constant_velocity", "loop", "relative", "flip")
 
 
-def _curve(c) -> str:
-    if isinstance(c, ConstantCurve):
-        return f"{c.value:g}"
-    if isinstance(c, SampledCurve):
-        return f"sampled ({len(c.values)} samples)"
-    if isinstance(c, KeyedCurve):
-        ort = "" if (c.ort_before, c.ort_after) == ("constant", "constant") else \
-            f", out of range {c.ort_before}/{c.ort_after}"
-        return f"{c.type} ({len(c.keys)} key{'s' if len(c.keys) != 1 else ''}{ort})"
-    return "?"
-
-
 def _transform(t) -> str:
     if isinstance(t, SampledMatrices) and len(t.matrices) > 1:
         return f"animated ({len(t.matrices)} samples)"
@@ -38,36 +26,20 @@ def _transform(t) -> str:
 
 
 def _path(pc: PathConstraint) -> dict:
-    return {"paths": [{"shape": p.shape, "weight": _curve(p.weight)} for p in pc.paths],
-            "percent": _curve(pc.percent), "flags": [f for f in FLAGS if getattr(pc, f)],
+    return {"paths": [{"shape": p.shape, "weight": curve_text(p.weight)} for p in pc.paths],
+            "percent": curve_text(pc.percent), "flags": [f for f in FLAGS if getattr(pc, f)],
             "axis": "xyz"[pc.axis]}
 
 
-def _look_at(la: LookAt) -> str:
-    targets = ", ".join(t.node for t in la.targets)
-    up = f"upnode {la.upnode}" if la.upnode else "world up"
-    return f"look-at {targets} ({'xyz'[la.target_axis]} axis, {up}, {la.up_control.replace('_', ' ')})"
-
-
 def _controllers(o: SceneObject) -> dict:
-    """Version 3: what the position and rotation controllers are, in a line each."""
+    """Version 3: what the position and rotation controllers are, in a line each, as their kinds
+    describe themselves (a version 1 kind is described by the object's own fields above)."""
+    from .controllers import position_kind, rotation_kind
     out: dict = {}
-    if isinstance(o.position, PositionList):
-        out["position"] = "position list" + (" (average)" if o.position.average else "") + ": " + "; ".join(
-            f"{layer.name or i} (weight {_curve(layer.weight)}): "
-            + ("path " + ", ".join(p.shape for p in layer.controller.paths)
-               if isinstance(layer.controller, PathConstraint) else "offset")
-            for i, layer in enumerate(o.position.layers))
-    elif isinstance(o.position, PositionValue):
-        out["position"] = "position (value)"
-    if isinstance(o.rotation, RotationList):
-        out["rotation"] = ("rotation list" + (" (pose to pose)" if o.rotation.average else "") + ": "
-                           + "; ".join(f"{layer.name or i} (weight {_curve(layer.weight)}): "
-                                       + (_look_at(layer.controller) if isinstance(layer.controller, LookAt)
-                                          else "rotation")
-                                       for i, layer in enumerate(o.rotation.layers)))
-    elif isinstance(o.rotation, LookAt):
-        out["rotation"] = _look_at(o.rotation)
+    for key, spec, kind in (("position", o.position, position_kind(o.position)),
+                            ("rotation", o.rotation, rotation_kind(o.rotation))):
+        if kind.version >= 3:
+            out[key] = kind.describe(spec)
     if not o.inherit.everything:
         out["inherit"] = _inherit(o.inherit)
     return out

@@ -201,19 +201,13 @@ def _place_labels(fig, ax, labels) -> List[str]:
 
 
 def _aims(scene, names) -> dict:
-    """name -> the targets it looks at (Look-At constraints, look-at layers, LookAt controllers)."""
-    from .model import LookAt, RotationList
+    """name -> the entities it aims at, as its controllers' kinds say (``Target.aimed``: a
+    Look-At's targets, a legacy LookAt controller's target, a kind registered from outside)."""
+    from .entity_groups import reads, reads_others
     out = {}
     for n in names:
         item = scene.entity(n)
-        if scene.has_object(n):
-            rot = item.rotation
-            looks = [rot] if isinstance(rot, LookAt) else [
-                layer.controller for layer in rot.layers if isinstance(layer.controller, LookAt)
-            ] if isinstance(rot, RotationList) else []
-            targets = [t.node for la in looks for t in la.targets]
-        else:
-            targets = [item.look_at_controller.target] if item.look_at_controller else []
+        targets = [t.name for t in reads(item) if t.aimed] if reads_others(item) else []
         if targets:
             out[n] = list(dict.fromkeys(targets))
     return out

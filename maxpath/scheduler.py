@@ -20,13 +20,13 @@ from typing import Callable, Dict, List, Optional, Sequence, Set, Tuple
 import numpy as np
 
 from .allocator import keep_freed_memory
-from .controllers import RowError, Rows, conditions
+from .controllers import RowError, Rows, conditions, reading_models
 from .diagnostics import Diagnostic
 from .errors import MaxpathError
 from .sampled_tracks import sheared_samples_text
-from .model import Node, PositionList, RotationValue, Scene
+from .model import Scene
 from .entity_groups import (LEGACY_CONDITIONS, ChunkResult, Entity, Group, compile_group, depends_on,
-                  group_key)
+                            group_key, reads_others)
 from .tables import SceneTables
 from .timebase import Timebase
 from .text import quote, shown
@@ -88,30 +88,33 @@ def map_work(fn, items: Sequence, work: Sequence[int], workers: Optional[int] = 
 
 class Dependencies:
     """What each computed entity of a scene depends on among the computed entities (section 13),
-    found once: parents that are objects or computed nodes, look-at targets and upnodes, legacy
-    look-at targets. Entities with none (every version 1 and 2 object) are not listed."""
+    found once by asking the entities' controller kinds (:func:`~maxpath.entity_groups.reads`):
+    parents that are objects or computed nodes, and every entity a controller reads. Entities
+    with none (every version 1 and 2 object) are not listed. A cycle is refused here too (the
+    readers refuse it at load; a scene built in code may still hold one)."""
 
     def __init__(self, scene: Scene):
         self.scene = scene
         nodes = [n for n in scene.nodes if n.computed]
         # the candidates: a parent (maybe computed) or a controller that reads other entities;
         # a crowd of version 1 and 2 objects has none, and pays one pass for finding out
-        maybe: List[Entity] = [o for o in scene.objects if o.parent is not None
-                               or type(o.rotation) is not RotationValue or type(o.position) is PositionList]
-        maybe += [n for n in nodes if n.parent is not None or not _plain(n)]
+        reading = reading_models()
+        maybe: List[Entity] = [o for o in scene.objects if o.parent is not None or reads_others(o, reading)]
+        maybe += [n for n in nodes if n.parent is not None or reads_others(n, reading)]
         self.of: Dict[str, Tuple[str, ...]] = {}
         if maybe:
             computed = {o.name for o in scene.objects} | {n.name for n in nodes}
             for item in maybe:
-                if item.parent in computed or not _plain(item):
+                if item.parent in computed or reads_others(item, reading):
                     deps = tuple(d for d in depends_on(item) if d in computed)
                     if deps:
                         self.of[item.name] = deps
+            _refuse_cycles(self.of, scene.file)
         self.depended: Set[str] = {d for deps in self.of.values() for d in deps}
 
     def levels(self, names: Sequence[str]) -> List[List[str]]:
         """``names`` and the computed entities they depend on, in levels: every entity comes
-        after everything it depends on (the readers refuse cycles)."""
+        after everything it depends on (there is no cycle: :func:`_refuse_cycles`)."""
         if not self.of or not any(n in self.of for n in names):
             return [list(names)]  # no dependencies among them: one level, as given
         level: Dict[str, int] = {}
@@ -135,12 +138,28 @@ class Dependencies:
         return out
 
 
-def _plain(item) -> bool:
-    """An entity that reads no other entity but its parent (every version 1 and 2 object): a
-    cheap test, so that a crowd does not pay for the dependency walk."""
-    if isinstance(item, Node):
-        return item.look_at_controller is None
-    return type(item.rotation) is RotationValue and type(item.position) is not PositionList
+def _refuse_cycles(of: Dict[str, Tuple[str, ...]], file: Optional[str]) -> None:
+    """A :class:`MaxpathError` naming the members of a dependency cycle, if there is one
+    (section 13): depth first, each entity once."""
+    state: Dict[str, int] = {}  # 1: on the current path, 2: done
+    for start in of:
+        if start in state:
+            continue
+        path, stack = [start], [iter(of[start])]
+        state[start] = 1
+        while stack:
+            nxt = next(stack[-1], None)
+            if nxt is None:
+                state[path.pop()] = 2
+                stack.pop()
+            elif state.get(nxt) == 1:
+                cycle = " -> ".join(path[path.index(nxt):] + [nxt])
+                raise MaxpathError(f"{file or 'scene'}: the dependencies (parents, controllers' "
+                                   f"targets) form a cycle: {cycle}")
+            elif nxt not in state:
+                state[nxt] = 1
+                path.append(nxt)
+                stack.append(iter(of.get(nxt, ())))
 
 
 class Evaluator:

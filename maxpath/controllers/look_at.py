@@ -9,14 +9,18 @@ applies its constant offset, and replaces only the essential rotation of the run
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import List, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..curves import stack_curves
 from ..model import LookAt
 from ..rotations import quaternions_to_rows, rows_to_quaternions
-from .base import PerMember, RowError, Rows, Running, Unknown, Worlds, under
+from .base import ControllerKind, PerMember, RowError, Rows, Running, Target, Unknown, Worlds, under
+
+if TYPE_CHECKING:
+    from ..readers.build.fields import Surroundings
+    from ..tables import SceneTables
 
 EPS_PROJECTION = 1e-7   # 15.3: ProjectionOnPerpPlane's more_than_and_very_close_to_zero (absolute)
 EPS_COINCIDE = 1e-12    # 15.6: "~0" as in 6.6, relative to the points' size
@@ -200,23 +204,43 @@ class LookAtGroup:
         running.m3 = self.look_at(rows, running, worlds)
 
 
-class LookAtKind:
+LOOKS_AT_ITSELF = "looks at itself (3ds Max refuses that)"
+
+
+class LookAtKind(ControllerKind[LookAt]):
+    """The Look-At constraint as a rotation controller kind (semantics 15.1-15.6)."""
+    model = LookAt
+    field = "look_at"
+    xml_attributes = {"target_axis": "axis", "target_axis_flip": "boolean", "upnode_axis": "axis",
+                      "source_up_axis": "axis", "source_up_axis_flip": "boolean", "relative": "boolean",
+                      "relative_offset": "vector", "orientation_offset": "vector"}
     conditions = CONDITIONS
+    reads_entities = True
 
-    @staticmethod
-    def depends_on(spec: LookAt) -> Tuple[str, ...]:
-        deps = [t.node for t in spec.targets] + ([spec.upnode] if spec.upnode else [])
-        return tuple(dict.fromkeys(deps))
+    def build(self, value: Any, ptr: str, around: Surroundings) -> LookAt:
+        from ..readers.build.controllers import look_at
+        return look_at(value, ptr, around.ctx, around.timebase, around.shapes, around.time)
 
-    @staticmethod
-    def group_key(spec: LookAt):
+    def targets(self, spec: LookAt) -> Tuple[Target, ...]:
+        """Its targets (15.2: aimed at), then its upnode."""
+        out = [Target(f"targets/{i}/node", t.node, True, LOOKS_AT_ITSELF) for i, t in enumerate(spec.targets)]
+        if spec.upnode is not None:
+            out.append(Target("upnode", spec.upnode, False, LOOKS_AT_ITSELF))
+        return tuple(out)
+
+    def group_key(self, spec: LookAt) -> Optional[Hashable]:
         return (tuple(t.node for t in spec.targets), spec.target_axis, spec.target_axis_flip, spec.upnode,
                 spec.up_control, spec.upnode_axis, spec.source_up_axis, spec.source_up_axis_flip,
                 spec.relative)
 
-    @staticmethod
-    def compile(specs: Sequence[LookAt], tables) -> LookAtGroup:
+    def compile(self, specs: Sequence[LookAt], tables: SceneTables) -> LookAtGroup:
         return LookAtGroup(specs, tables)
+
+    def describe(self, spec: LookAt) -> str:
+        targets = ", ".join(t.node for t in spec.targets)
+        up = f"upnode {spec.upnode}" if spec.upnode else "world up"
+        return (f"look-at {targets} ({'xyz'[spec.target_axis]} axis, {up}, "
+                f"{spec.up_control.replace('_', ' ')})")
 
     # -- version 4: the offset solved from anchors (semantics 16.3) ----------------------------------
     @staticmethod

@@ -9,7 +9,7 @@ condition so that the caller reports each condition once, with frame ranges.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, ClassVar, Dict, Hashable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -17,7 +17,11 @@ from ..curves import stack_curves
 from ..model import PathConstraint
 from ..rotations import lengths as norm  # |v| over the last axis, component by component
 from ..spline import PathCurve
-from .base import PerMember, Rows, Running, Unknown, Worlds, under
+from .base import ControllerKind, PerMember, Rows, Running, Unknown, Worlds, under
+
+if TYPE_CHECKING:
+    from ..readers.build.fields import Surroundings
+    from ..tables import SceneTables
 
 TANGENT_STEP = 0.001          # section 6.1
 TANGENT_RETRIES = (0.01, 0.1)  # section 6.6
@@ -363,25 +367,35 @@ def _subset(mats, idx):
     return {k: (None if v is None else v[idx]) for k, v in mats.items()}
 
 
-class PathKind:
-    """The Path Constraint as a position controller kind."""
+class PathKind(ControllerKind[PathConstraint]):
+    """The Path Constraint as a position controller kind (semantics 3-6)."""
+    model = PathConstraint
+    field = "path_constraint"
+    version = 1
+    xml_attributes: ClassVar[Mapping[str, str]] = {
+        **{k: "boolean" for k in ("follow", "bank", "allow_upside_down", "constant_velocity", "loop",
+                                  "relative", "flip")},
+        "relative_offset": "vector", "axis": "axis",
+        **{k: "number" for k in ("percent", "bank_amount", "smoothness")}}
     conditions = CONDITIONS
+    # its shapes have their own transforms and are not entities (semantics 9): no targets
 
-    @staticmethod
-    def depends_on(spec: PathConstraint) -> Tuple[str, ...]:
-        return ()  # its shapes have their own transforms and are not entities (semantics 9)
+    def build(self, value: Any, ptr: str, around: Surroundings) -> PathConstraint:
+        from ..readers.build.controllers import path_constraint
+        return path_constraint(value, ptr, around.ctx, around.timebase, around.shapes, around.time)
 
-    @staticmethod
-    def group_key(spec: PathConstraint):
+    def group_key(self, spec: PathConstraint) -> Optional[Hashable]:
         """Constraints with equal keys share their paths and flags: one array of rows."""
         paths = spec.paths
         shapes = paths[0].shape if len(paths) == 1 else tuple([p.shape for p in paths])
         return (shapes, len(paths), spec.constant_velocity, spec.follow, spec.bank,
                 spec.allow_upside_down, spec.loop, spec.relative, spec.axis, spec.flip)
 
-    @staticmethod
-    def compile(specs: Sequence[PathConstraint], tables) -> PathGroup:
+    def compile(self, specs: Sequence[PathConstraint], tables: SceneTables) -> PathGroup:
         return PathGroup(specs, tables)
+
+    def describe(self, spec: PathConstraint) -> str:
+        return "path " + ", ".join(p.shape for p in spec.paths)
 
     # -- version 4: constants solved from anchors (semantics 16.2) ----------------------------------
     @staticmethod

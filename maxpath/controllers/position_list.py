@@ -13,13 +13,17 @@ objects with the same list layout is one batch. Numpy only.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import List, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..curves import stack_curves
+from ..curves import curve_text, stack_curves
 from ..model import PathConstraint, PositionList
-from .base import Rows, Running, Unknown, Worlds, anchored_position, under
+from .base import ControllerKind, Rows, Running, Target, Unknown, Worlds, anchored_position, under
+
+if TYPE_CHECKING:
+    from ..readers.build.fields import Surroundings
+    from ..tables import SceneTables
 
 
 def _subset(rows: Rows, idx: np.ndarray) -> Rows:
@@ -98,30 +102,60 @@ class PositionListGroup:
             merge_conditions(running, sub, idx, n)
 
 
-class PositionListKind:
-    conditions: dict = {}
+def layer_targets(layers: Sequence[Any], kind_of: Any) -> Tuple[Target, ...]:
+    """The targets of a list's layers, their fields below the list's ("layers/1/look_at/upnode")."""
+    out: List[Target] = []
+    for i, layer in enumerate(layers):
+        kind = kind_of(layer.controller)
+        out += [Target(f"layers/{i}/{kind.field}/{t.field}", t.name, t.aimed, t.itself)
+                for t in kind.targets(layer.controller)]
+    return tuple(out)
 
-    @staticmethod
-    def depends_on(spec: PositionList) -> Tuple[str, ...]:
+
+def layout_key(spec: Any, kind_of: Any) -> Optional[Hashable]:
+    """Lists with the same layout (the kinds and keys of their layers) batch together."""
+    keys = []
+    for layer in spec.layers:
+        k = kind_of(layer.controller).group_key(layer.controller)
+        if k is None:
+            return None
+        keys.append((type(layer.controller).__name__, k))
+    return (spec.average, tuple(keys))
+
+
+def layers_text(spec: Any, kind_of: Any) -> str:
+    """Each layer of a list in a few words: its name (or index), weight and controller."""
+    return "; ".join(f"{layer.name or i} (weight {curve_text(layer.weight)}): "
+                     + kind_of(layer.controller).describe(layer.controller)
+                     for i, layer in enumerate(spec.layers))
+
+
+class PositionListKind(ControllerKind[PositionList]):
+    """The Position List controller as a position controller kind (semantics 14.1)."""
+    model = PositionList
+    field = "position_list"
+    xml_attributes = {"average": "boolean"}
+    reads_entities = True  # through its layers
+
+    def build(self, value: Any, ptr: str, around: Surroundings) -> PositionList:
+        from ..readers.build.controllers import position_list
+        return position_list(value, ptr, around.ctx, around.timebase, around.shapes, around.time)
+
+    def targets(self, spec: PositionList) -> Tuple[Target, ...]:
         from . import position_kind
-        return tuple(d for layer in spec.layers
-                     for d in position_kind(layer.controller).depends_on(layer.controller))
+        return layer_targets(spec.layers, position_kind)
 
-    @staticmethod
-    def group_key(spec: PositionList):
-        """Lists with the same layout (the kinds and keys of their layers) batch together."""
+    def group_key(self, spec: PositionList) -> Optional[Hashable]:
         from . import position_kind
-        keys = []
-        for layer in spec.layers:
-            k = position_kind(layer.controller).group_key(layer.controller)
-            if k is None:
-                return None
-            keys.append((type(layer.controller).__name__, k))
-        return (spec.average, tuple(keys))
+        return layout_key(spec, position_kind)
 
-    @staticmethod
-    def compile(specs: Sequence[PositionList], tables) -> PositionListGroup:
+    def compile(self, specs: Sequence[PositionList], tables: SceneTables) -> PositionListGroup:
         return PositionListGroup(specs, tables)
+
+    def describe(self, spec: PositionList) -> str:
+        from . import position_kind
+        return ("position list" + (" (average)" if spec.average else "") + ": "
+                + layers_text(spec, position_kind))
 
     # -- version 4: a layer's constant solved from anchors (semantics 16.2) -------------------------
     @staticmethod

@@ -3,13 +3,17 @@ to the parent: it pre-translates the running matrix, ``T.t = T.t + v * T3`` (sem
 indepos ``IndePosition::GetValue``; matrix3.h ``PreTranslate``). Numpy only."""
 from __future__ import annotations
 
-from typing import List, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..model import PositionValue
 from .vectors import VectorTrack, vector_key
-from .base import Rows, Running, Worlds
+from .base import ControllerKind, Rows, Running, Worlds
+
+if TYPE_CHECKING:
+    from ..readers.build.fields import Surroundings
+    from ..tables import SceneTables
 
 
 class PositionValueGroup:
@@ -34,21 +38,25 @@ class PositionValueGroup:
             running.t = running.t + np.einsum("ri,rij->rj", v, running.m3)
 
 
-class PositionValueKind:
-    conditions: dict = {}
+class PositionValueKind(ControllerKind[PositionValue]):
+    """An ordinary position controller by its value (semantics 12.1)."""
+    model = PositionValue
+    field = "position"
+    xml_attributes = {"start": "number", "step": "number", "x": "number", "y": "number", "z": "number"}
 
-    @staticmethod
-    def depends_on(spec: PositionValue) -> Tuple[str, ...]:
-        return ()
+    def build(self, value: Any, ptr: str, around: Surroundings) -> PositionValue:
+        from ..readers.build.controllers import position_value
+        return position_value(value, ptr, around.ctx, around.timebase, around.shapes, around.time)
 
-    @staticmethod
-    def group_key(spec: PositionValue):
+    def group_key(self, spec: PositionValue) -> Optional[Hashable]:
         key = vector_key(spec.value)
         return None if key is None else ("value", key)
 
-    @staticmethod
-    def compile(specs: Sequence[PositionValue], tables) -> PositionValueGroup:
+    def compile(self, specs: Sequence[PositionValue], tables: SceneTables) -> PositionValueGroup:
         return PositionValueGroup(specs, tables)
+
+    def describe(self, spec: PositionValue) -> str:
+        return "position (value)"
 
 
 KIND = PositionValueKind()

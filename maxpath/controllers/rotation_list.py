@@ -16,15 +16,20 @@ rotation). Numpy only.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..curves import stack_curves
 from ..model import ConstantCurve, KeyedCurve, LookAt, RotationList, RotationValue
 from ..rotations import quaternions_to_rows, rows_to_quaternions, slerp
-from .base import RowError, Rows, Running, Unknown, Unsolvable, Worlds, anchored_rotation, under
-from .position_list import _subset
+from .base import (ControllerKind, RowError, Rows, Running, Target, Unknown, Unsolvable, Worlds,
+                   anchored_rotation, under)
+from .position_list import _subset, layer_targets, layers_text, layout_key
+
+if TYPE_CHECKING:
+    from ..readers.build.fields import Surroundings
+    from ..tables import SceneTables
 
 ORTHONORMAL = 1e-6       # 14.2's refusals
 IDENTITY_Q = np.array([0.0, 0.0, 0.0, 1.0])
@@ -117,29 +122,32 @@ class RotationListGroup:
         running.m3 = m3
 
 
-class RotationListKind:
-    conditions: dict = {}
+class RotationListKind(ControllerKind[RotationList]):
+    """The Rotation List controller as a rotation controller kind (semantics 14.2)."""
+    model = RotationList
+    field = "rotation_list"
+    xml_attributes = {"average": "boolean"}
+    reads_entities = True  # through its layers
 
-    @staticmethod
-    def depends_on(spec: RotationList) -> Tuple[str, ...]:
+    def build(self, value: Any, ptr: str, around: Surroundings) -> RotationList:
+        from ..readers.build.controllers import rotation_list
+        return rotation_list(value, ptr, around.ctx, around.timebase, around.shapes, around.time)
+
+    def targets(self, spec: RotationList) -> Tuple[Target, ...]:
         from . import rotation_kind
-        return tuple(dict.fromkeys(d for layer in spec.layers
-                                   for d in rotation_kind(layer.controller).depends_on(layer.controller)))
+        return layer_targets(spec.layers, rotation_kind)
 
-    @staticmethod
-    def group_key(spec: RotationList):
+    def group_key(self, spec: RotationList) -> Optional[Hashable]:
         from . import rotation_kind
-        keys = []
-        for layer in spec.layers:
-            k = rotation_kind(layer.controller).group_key(layer.controller)
-            if k is None:
-                return None
-            keys.append((type(layer.controller).__name__, k))
-        return (spec.average, tuple(keys))
+        return layout_key(spec, rotation_kind)
 
-    @staticmethod
-    def compile(specs: Sequence[RotationList], tables) -> RotationListGroup:
+    def compile(self, specs: Sequence[RotationList], tables: SceneTables) -> RotationListGroup:
         return RotationListGroup(specs, tables)
+
+    def describe(self, spec: RotationList) -> str:
+        from . import rotation_kind
+        return ("rotation list" + (" (pose to pose)" if spec.average else "") + ": "
+                + layers_text(spec, rotation_kind))
 
     # -- version 4: a look-at layer's offset solved from anchors (semantics 16.3) ---------------------
     @staticmethod

@@ -3,14 +3,18 @@ sampled quaternions, pre-rotating the running matrix (semantics 7 and 9; control
 ``PreRotateMatrix``: ``T3 = R_local * T3``). Numpy only."""
 from __future__ import annotations
 
-from typing import List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from ..sampled_tracks import LocalRotation
 from ..model import RotationValue, SampledQuaternions
 from ..rotations import quaternions_to_rows
-from .base import PerMember, Rows, Running, Worlds
+from .base import ControllerKind, PerMember, Rows, Running, Worlds
+
+if TYPE_CHECKING:
+    from ..readers.build.fields import Surroundings
+    from ..tables import SceneTables
 
 
 class RotationValueGroup:
@@ -51,21 +55,26 @@ class RotationValueGroup:
         running.m3 = np.matmul(local, m3)
 
 
-class RotationValueKind:
-    conditions: dict = {}
+class RotationValueKind(ControllerKind[RotationValue]):
+    """An ordinary rotation controller by its value (semantics 7 and 9)."""
+    model = RotationValue
+    field = "local_rotation"
+    version = 1
+    xml_attributes = {"start": "number", "step": "number"}
 
-    @staticmethod
-    def depends_on(spec: RotationValue) -> Tuple[str, ...]:
-        return ()
+    def build(self, value: Any, ptr: str, around: Surroundings) -> RotationValue:
+        from ..readers.build.controllers import rotation_value
+        return rotation_value(value, ptr, around.ctx, around.timebase, around.shapes, around.time)
 
-    @staticmethod
-    def group_key(spec: RotationValue):
+    def group_key(self, spec: RotationValue) -> Optional[Hashable]:
         """Static values batch together (one row each); a sampled track keeps its object alone."""
         return None if type(spec.value) is SampledQuaternions else "static"
 
-    @staticmethod
-    def compile(specs: Sequence[RotationValue], tables) -> RotationValueGroup:
+    def compile(self, specs: Sequence[RotationValue], tables: SceneTables) -> RotationValueGroup:
         return RotationValueGroup(specs, tables)
+
+    def describe(self, spec: RotationValue) -> str:
+        return "rotation"
 
 
 KIND = RotationValueKind()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 import xml.etree.ElementTree as ET
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Mapping, Optional, Tuple
 
 import defusedxml
 from defusedxml.ElementTree import fromstring
@@ -16,7 +16,7 @@ from .build.fields import XML_ELEMENTS
 
 # Attribute types per element (everything else is text, which the builder checks): one table
 # per element, so that two elements may give one attribute name different meanings (the path
-# constraint's and a look-at's ``axis``, say). A controller kind's elements add their own rows.
+# constraint's and a look-at's ``axis``, say). A controller kind's element is typed by its kind.
 NUMBER, BOOL, VECTOR, AXIS, BOOLS = "number", "boolean", "vector", "axis", "booleans"
 CURVE_ELEMENT = {"start": NUMBER, "step": NUMBER, "range": VECTOR}  # a curve given as an element
 KEY = {**{k: NUMBER for k in ("time", "value", "in_tangent", "out_tangent", "in_tangent_length",
@@ -24,7 +24,7 @@ KEY = {**{k: NUMBER for k in ("time", "value", "in_tangent", "out_tangent", "in_
                                 "ease_from")},
        "free_handle": BOOL, "constant_velocity": BOOL}
 SAMPLED = {"start": NUMBER, "step": NUMBER}
-ATTRIBUTES: Dict[str, Dict[str, str]] = {
+ATTRIBUTES: Dict[str, Mapping[str, str]] = {
     "units": {"meters_per_unit": NUMBER},
     "time": {"fps": NUMBER, "start": NUMBER, "end": NUMBER},
     "spline": {"closed": BOOL},
@@ -32,29 +32,38 @@ ATTRIBUTES: Dict[str, Dict[str, str]] = {
     "transform": SAMPLED,
     "object": {"local_rotation": VECTOR, "local_scale": VECTOR, "base_position": VECTOR},
     "camera": {k: NUMBER for k in ("fov", "aspect", "film_width_mm", "near", "far", "target_distance")},
-    "path_constraint": {**{k: BOOL for k in ("follow", "bank", "allow_upside_down", "constant_velocity",
-                                             "loop", "relative", "flip")},
-                        "relative_offset": VECTOR, "axis": AXIS,
-                        **{k: NUMBER for k in ("percent", "bank_amount", "smoothness")}},
     "path": {"weight": NUMBER},
     "key": KEY,
-    "local_rotation": SAMPLED,
     "local_scale": SAMPLED,
     # version 3
     "inherit": {"move": BOOLS, "rotate": BOOLS, "scale": BOOLS},
     "local_transform": SAMPLED,
-    "position_list": {"average": BOOL},
-    "rotation_list": {"average": BOOL},
     "layer": {"weight": NUMBER, "base_position": VECTOR},
-    "position": {"start": NUMBER, "step": NUMBER, "x": NUMBER, "y": NUMBER, "z": NUMBER},
     "rotation": SAMPLED,
     "scale": SAMPLED,
-    "look_at": {"target_axis": AXIS, "target_axis_flip": BOOL, "upnode_axis": AXIS,
-                "source_up_axis": AXIS, "source_up_axis_flip": BOOL, "relative": BOOL,
-                "relative_offset": VECTOR, "orientation_offset": VECTOR},
     "target": {"weight": NUMBER},
     "look_at_controller": {"axis": AXIS, "flip": BOOL, "use_target_as_up": BOOL, "roll": NUMBER},
 }
+
+
+_kind_rows: List[object] = [None, None, {}]  # (position kinds, rotation kinds, tag -> types)
+
+
+def attribute_types(tag: str) -> Mapping[str, str]:
+    """The attribute types of an element: its row above, or the controller kind whose field is
+    its tag (``xml_attributes``: the path constraint's, a look-at's, a kind registered from
+    outside)."""
+    types = ATTRIBUTES.get(tag)
+    if types is not None:
+        return types
+    from ..controllers import POSITION, ROTATION, kinds  # lazy: the tables load their kinds
+    positions, rotations = kinds(POSITION), kinds(ROTATION)
+    if _kind_rows[0] is not positions or _kind_rows[1] is not rotations:
+        _kind_rows[:] = [positions, rotations, {k.field: k.xml_attributes for k in positions + rotations}]
+    rows: Dict[str, Mapping[str, str]] = _kind_rows[2]  # type: ignore[assignment]
+    return rows.get(tag, {})
+
+
 CURVE_FIELDS = {"percent", "weight", "bank_amount", "smoothness", "fov", "roll", "x", "y", "z"}
 JSON_LISTS = {"paths", "keys", "knots", "splines", "shapes", "objects", "nodes", "matrices",
               "quaternions", "vectors", "transforms", "times", "values", "layers", "targets", "anchors"}
@@ -112,11 +121,11 @@ class _Converter:
             return [self._attr(BOOL, t, where) for t in text.split()]
         return text
 
-    def _attrs(self, el, path: str, table: Optional[Dict[str, str]] = None) -> dict:
+    def _attrs(self, el, path: str, table: Optional[Mapping[str, str]] = None) -> dict:
         """The element's attributes, typed by its table (default: the table of its tag). An
         attribute that names a list field (``<position_list layers="3">``) is misplaced: lists
         are child elements, and the attribute would be overwritten by them, or stand for them."""
-        types = ATTRIBUTES.get(el.tag, {}) if table is None else table
+        types = attribute_types(el.tag) if table is None else table
         for k in el.attrib:
             misplaced(k, f"{path}@{k}")
         return {k: self._attr(types.get(k), v, f"{path}@{k}") for k, v in el.attrib.items()}

@@ -3,7 +3,7 @@ kind, by the field that holds it."""
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Callable, Dict
+from typing import Dict, Mapping
 
 from ...errors import SceneError
 from ...text import listing, quote
@@ -21,7 +21,7 @@ PC_FIELDS = ("paths", "percent", "follow", "bank", "bank_amount", "smoothness",
              "axis", "flip")
 
 
-def path_constraint(v, ptr, ctx, tb, shapes: Dict[str, Shape], time: Time):
+def path_constraint(v, ptr, ctx, tb, shapes: Mapping[str, Shape], time: Time):
     f = Fields(v, ptr, ctx, PC_FIELDS, "a path_constraint object")
     raw = f.req("paths", arr, "an array of paths", 1, None, "path")
     paths = [guard(ctx, _path_target, p, join(f.at("paths"), i), ctx, tb, shapes)
@@ -174,15 +174,3 @@ def rotation_list(v, ptr, ctx, tb, shapes, time):
 
 def rotation_value(v, ptr, ctx, tb, shapes, time):
     return RotationValue(local_rotation(v, ptr, ctx))
-
-
-# The position and rotation controllers an object can have, by the field that holds each (one
-# builder per controller kind; scene-format.md). A new kind is one entry here and one module in
-# maxpath.controllers.
-POSITION_CONTROLLERS: Dict[str, Callable] = {"path_constraint": path_constraint,
-                                             "position_list": position_list,
-                                             "position": position_value}
-
-
-ROTATION_CONTROLLERS: Dict[str, Callable] = {"local_rotation": rotation_value,
-                                             "rotation_list": rotation_list, "look_at": look_at}

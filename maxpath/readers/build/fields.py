@@ -6,13 +6,14 @@ from __future__ import annotations
 import difflib
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ...diagnostics import Diagnostic
 from ...errors import SceneError
 from ...text import quote
-from ...model import AXES
+from ...model import AXES, Shape, Time
 from ...options import Limits
+from ...timebase import Timebase
 
 
 @dataclass
@@ -55,6 +56,16 @@ class BuildContext:
         if self.collect is None:
             raise error
         self.collect.append(error)
+
+
+@dataclass(frozen=True)
+class Surroundings:
+    """What a controller's builder reads besides its own value: the build context, the scene's
+    timebase (for its curves), its shapes by name (for paths) and its time range (for defaults)."""
+    ctx: BuildContext
+    timebase: Timebase
+    shapes: Mapping[str, Shape]
+    time: Time
 
 
 class Consequence(SceneError):

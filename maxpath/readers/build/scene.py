@@ -8,8 +8,8 @@ from ...errors import SceneError
 from ...text import quote
 from ...model import Scene, Time, Units
 from ...timebase import Timebase
-from .fields import (BuildContext, Fields, arr, choice, guard, join, needs_v2, number, obj, string,
-                     unique, within)
+from .fields import (BuildContext, Fields, Surroundings, arr, choice, guard, join, needs_v2, number, obj,
+                     string, unique, within)
 from .shapes import build_shape
 from .objects import build_object
 from .nodes import build_node
@@ -66,7 +66,8 @@ def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Sce
                         if built is None and isinstance(raw, dict) and isinstance(raw.get("name"), str)}
     by_name = {s.name: s for s in good_shapes}
     raw_objects = f.req("objects", arr, "an array of objects", 1, ctx.limits.max_objects, "object")
-    objects = [guard(ctx, build_object, o, join(f.at("objects"), i), ctx, tb, by_name, time)
+    around = Surroundings(ctx, tb, by_name, time)
+    objects = [guard(ctx, build_object, o, join(f.at("objects"), i), around)
                for i, o in enumerate(raw_objects)]
     guard(ctx, unique, objects, f.at("objects"), "object")
     raw_nodes = f.opt("nodes", [], arr, "an array of nodes", 0, ctx.limits.max_objects, "node")
