@@ -32,6 +32,37 @@ def lengths(v: np.ndarray) -> np.ndarray:
     return np.sqrt(out, out=out)
 
 
+def _shepperd(k: int, a: np.ndarray, out: np.ndarray) -> None:
+    """The unnormalized quaternions of row-vector rotations ``a`` (G, 3, 3) that pick pivot
+    ``k`` (0: w, 1: x, 2: y, 3: z), written into ``out`` (G, 4)."""
+    a00, a11, a22 = a[:, 0, 0], a[:, 1, 1], a[:, 2, 2]
+    # pivot k: 1 + the trace with the signs of k; its component is s / 4 with
+    # s = 2 sqrt(that), the others are sums or differences of off-diagonal pairs over s
+    if k == 0:
+        term = 1.0 + a00 + a11 + a22
+    elif k == 1:
+        term = 1.0 + a00 - a11 - a22
+    elif k == 2:
+        term = 1.0 - a00 + a11 - a22
+    else:
+        term = 1.0 - a00 - a11 + a22
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.sqrt(np.maximum(term, 0.0)) * 2.0
+        d21 = a[:, 1, 2] - a[:, 2, 1]  # m21 - m12
+        d02 = a[:, 2, 0] - a[:, 0, 2]  # m02 - m20
+        d10 = a[:, 0, 1] - a[:, 1, 0]  # m10 - m01
+        if k == 0:
+            cols = (d21 / s, d02 / s, d10 / s, 0.25 * s)
+        elif k == 1:
+            cols = (0.25 * s, (a[:, 1, 0] + a[:, 0, 1]) / s, (a[:, 2, 0] + a[:, 0, 2]) / s, d21 / s)
+        elif k == 2:
+            cols = ((a[:, 1, 0] + a[:, 0, 1]) / s, 0.25 * s, (a[:, 2, 1] + a[:, 1, 2]) / s, d02 / s)
+        else:
+            cols = ((a[:, 2, 0] + a[:, 0, 2]) / s, (a[:, 2, 1] + a[:, 1, 2]) / s, 0.25 * s, d10 / s)
+    for c in range(4):
+        out[:, c] = cols[c]
+
+
 def rows_to_quaternions(rot: np.ndarray) -> np.ndarray:
     """(..., 3, 3) row-vector rotations -> (..., 4) unit quaternions [x, y, z, w].
 
@@ -59,36 +90,9 @@ def rows_to_quaternions(rot: np.ndarray) -> np.ndarray:
     lo = 0
     for k, g in enumerate(groups):
         hi = lo + len(g)
-        if hi == lo:
-            continue
-        a, out = grouped[lo:hi], q[lo:hi]
+        if hi > lo:
+            _shepperd(k, grouped[lo:hi], q[lo:hi])
         lo = hi
-        a00, a11, a22 = a[:, 0, 0], a[:, 1, 1], a[:, 2, 2]
-        # pivot k: 1 + the trace with the signs of k; its component is s / 4 with
-        # s = 2 sqrt(that), the others are sums or differences of off-diagonal pairs over s
-        if k == 0:
-            term = 1.0 + a00 + a11 + a22
-        elif k == 1:
-            term = 1.0 + a00 - a11 - a22
-        elif k == 2:
-            term = 1.0 - a00 + a11 - a22
-        else:
-            term = 1.0 - a00 - a11 + a22
-        with np.errstate(invalid="ignore", divide="ignore"):
-            s = np.sqrt(np.maximum(term, 0.0)) * 2.0
-            d21 = a[:, 1, 2] - a[:, 2, 1]  # m21 - m12
-            d02 = a[:, 2, 0] - a[:, 0, 2]  # m02 - m20
-            d10 = a[:, 0, 1] - a[:, 1, 0]  # m10 - m01
-            if k == 0:
-                cols = (d21 / s, d02 / s, d10 / s, 0.25 * s)
-            elif k == 1:
-                cols = (0.25 * s, (a[:, 1, 0] + a[:, 0, 1]) / s, (a[:, 2, 0] + a[:, 0, 2]) / s, d21 / s)
-            elif k == 2:
-                cols = ((a[:, 1, 0] + a[:, 0, 1]) / s, 0.25 * s, (a[:, 2, 1] + a[:, 1, 2]) / s, d02 / s)
-            else:
-                cols = ((a[:, 2, 0] + a[:, 0, 2]) / s, (a[:, 2, 1] + a[:, 1, 2]) / s, 0.25 * s, d10 / s)
-        for c in range(4):
-            out[:, c] = cols[c]
     q /= lengths(q)[:, None]
     if order is not None:
         back = np.empty((n, 4))

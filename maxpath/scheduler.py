@@ -288,14 +288,12 @@ class Evaluator:
         index among the names asked for; None: the members themselves are), worlds memoized for
         members others depend on; return (name, warnings) for the members with something to say,
         once per condition with frame ranges."""
-        group, members = batch.group, batch.members
-        nf, nb = len(self.frames), len(members)
-        local = np.arange(batch.first, batch.first + nb)
+        members = batch.members
+        nb = len(members)
         keep = [j for j, m in enumerate(members) if names[m] in self._depended] if self._depended else []
         asked = list(members) if index is None else [i for i in index if i >= 0]
-        masks: Dict[str, np.ndarray] = {}
 
-        def deliver(lo, hi, r):
+        def deliver(lo: int, hi: int, r: ChunkResult) -> None:
             n = hi - lo
             if keep:
                 self._keep([names[members[j]] for j in keep], lo, hi, r, keep)
@@ -308,13 +306,24 @@ class Evaluator:
                     rows = np.concatenate([np.arange(j * n, (j + 1) * n) for j in sel])
                     on_chunk(asked, lo, hi, _take(r, rows))
 
+        return self._report(batch, names, self._walk(batch, names, deliver))
+
+    def _walk(self, batch: Batch, names: Sequence[str],
+              deliver: Callable[[int, int, ChunkResult], None]) -> Dict[str, np.ndarray]:
+        """Evaluate a batch's rows, handing each chunk to ``deliver(lo, hi, result)``: a long
+        object chunk by chunk over frames, a crowd whole (rows object-major). Returns each
+        condition's (members, frames) mask; a refused row names its entity and frame."""
+        group, members = batch.group, batch.members
+        nf, nb = len(self.frames), len(members)
+        local = np.arange(batch.first, batch.first + nb)
+
         def refused(rows: Rows, row: int, message: str) -> MaxpathError:
             m = members[int(rows.member[row]) - batch.first] if nb > 1 else members[0]
             frame = self.frames[int(rows.frame[row])]
             return MaxpathError(f"{self.scene.file or 'scene'}: {shown(names[m])}: {message} "
                                 f"(frame {frame:g})")
 
-        def evaluate(rows: Rows, lo: int):
+        def evaluate(rows: Rows) -> ChunkResult:
             """The rows' results, as they leave the evaluator: every component finite and within
             MAX_RESULT, or the entity and frame refused; numpy's floating-point warnings are
             never shown (what they warn of is refused here, or handled by the law)."""
@@ -328,27 +337,33 @@ class Evaluator:
                 raise refused(rows, bad, OVERFLOW)
             return r
 
-        if nb == 1:  # a long object: chunks of frames
-            for lo in range(0, nf, self.chunk):
-                hi = min(lo + self.chunk, nf)
-                rows = Rows(np.full(hi - lo, local[0]), self.ticks[lo:hi], np.arange(lo, hi))
-                r = evaluate(rows, lo)
-                for key, m in r.conditions.items():
-                    if key not in masks:
-                        masks[key] = np.zeros((1, nf), dtype=bool)
-                    masks[key][0, lo:hi] |= m
-                deliver(lo, hi, r)
-        else:  # a crowd: whole objects, rows object-major
-            rows = Rows(np.repeat(local, nf), np.tile(self.ticks, nb), np.tile(np.arange(nf), nb))
-            r = evaluate(rows, 0)
-            masks = {key: m.reshape(nb, nf) for key, m in r.conditions.items()}
+        if nb > 1:  # a crowd: whole objects, rows object-major
+            r = evaluate(Rows(np.repeat(local, nf), np.tile(self.ticks, nb), np.tile(np.arange(nf), nb)))
+            crowd = {key: m.reshape(nb, nf) for key, m in r.conditions.items()}
             deliver(0, nf, r)
+            return crowd
+        masks: Dict[str, np.ndarray] = {}
+        for lo in range(0, nf, self.chunk):  # a long object: chunks of frames
+            hi = min(lo + self.chunk, nf)
+            r = evaluate(Rows(np.full(hi - lo, local[0]), self.ticks[lo:hi], np.arange(lo, hi)))
+            for key, m in r.conditions.items():
+                if key not in masks:
+                    masks[key] = np.zeros((1, nf), dtype=bool)
+                masks[key][0, lo:hi] |= m
+            deliver(lo, hi, r)
+        return masks
+
+    def _report(self, batch: Batch, names: Sequence[str],
+                masks: Dict[str, np.ndarray]) -> List[Tuple[str, Sequence[Diagnostic]]]:
+        """(name, warnings) of a batch's members with something to say: the group's compile-time
+        warnings, a sheared parent's samples, and each condition once with its frame ranges."""
+        group = batch.group
         hit = {key: np.flatnonzero(m.any(axis=1)) for key, m in masks.items()}
         sheared = group.parent_sheared_samples
         if not group.has_warnings and not sheared and not any(len(h) for h in hit.values()):
             return []  # the usual case: nothing to say
         out: List[Tuple[str, Sequence[Diagnostic]]] = []
-        for j, member in enumerate(members):
+        for j, member in enumerate(batch.members):
             name = names[member]
             warnings = [Diagnostic(code, text, name) for code, text in group.warnings(batch.first + j)]
             if sheared:

@@ -13,15 +13,6 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PKG = os.path.join(ROOT, "maxpath")
 
-# the evaluator: curves, splines, the constraint, hierarchy, cameras, time, evaluation
-EVALUATOR = ["maxpath.timebase", "maxpath.model", "maxpath.curves", "maxpath.spline",
-             "maxpath.controllers", "maxpath.controllers.path", "maxpath.controllers.rotation_value",
-             "maxpath.entity_groups", "maxpath.tables", "maxpath.scheduler", "maxpath.timeline",
-             "maxpath.sampled_tracks", "maxpath.camera", "maxpath.rotations", "maxpath.diagnostics",
-             "maxpath.evaluation", "maxpath.options", "maxpath.errors", "maxpath.worker",
-             "maxpath.allocator"]
-
-
 def modules():
     out = {}
     for folder, _, files in os.walk(PKG):
@@ -55,6 +46,36 @@ def import_edges():
                 if t in mods and t != m:
                     edges[m].add(t)
     return edges
+
+
+def _docstring(path):
+    with open(path, encoding="utf-8") as fh:
+        return ast.get_docstring(ast.parse(fh.read())) or ""
+
+
+def evaluator_modules():
+    """The evaluator, found in the package rather than listed: everything ``maxpath.evaluation``
+    imports (at any depth), every controller kind (the registry imports them by name) and every
+    module whose docstring promises numpy only (the bake's worker process)."""
+    mods, edges = modules(), import_edges()
+    todo = ["maxpath.evaluation"] + [m for m in mods if m.startswith("maxpath.controllers")]
+    todo += [m for m, path in mods.items() if "numpy only" in _docstring(path).lower()]
+    found = set()
+    while todo:
+        m = todo.pop()
+        if m not in found:
+            found.add(m)
+            todo.extend(edges[m])
+    return sorted(found)
+
+
+def test_the_evaluator_is_found_in_the_package():
+    found = evaluator_modules()
+    for module in ("maxpath.controllers.vectors", "maxpath.controllers.look_at", "maxpath.scheduler",
+                   "maxpath.entity_groups", "maxpath.spline", "maxpath.worker"):
+        assert module in found
+    outside = ("maxpath.cli", "maxpath.pipeline")
+    assert not [m for m in found if m.startswith("maxpath.formats") or m in outside]
 
 
 def test_no_import_cycle_anywhere_in_the_package():
@@ -97,7 +118,7 @@ def test_help_imports_neither_numpy_nor_pxr():
     assert out.strip() == "[]"
 
 
-@pytest.mark.parametrize("module", EVALUATOR)
+@pytest.mark.parametrize("module", evaluator_modules())
 def test_the_evaluator_imports_neither_pxr_nor_click(module):
     out = _run(f"import sys\nimport {module}\nprint(sorted(m for m in ('pxr', 'click') if m in sys.modules))")
     assert out.strip() == "[]"

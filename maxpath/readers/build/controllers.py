@@ -3,15 +3,16 @@ kind, by the field that holds it."""
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Dict, Mapping
+from typing import Any, Dict, Mapping
 
 from ...errors import SceneError
 from ...text import listing, quote
 from ...model import (ConstantCurve, Curve, IDENTITY_QUAT, KeyedCurve, LinearKey, LookAt, LookAtTarget,
                       PathConstraint, PathTarget, PositionLayer, PositionList, PositionValue,
                       RotationLayer, RotationList, RotationValue, Shape, Time)
-from .fields import (Consequence, Fields, arr, axis, boolean, choice, guard, join, quaternion, string,
-                     vector)
+from ...timebase import Timebase
+from .fields import (BuildContext, Consequence, Fields, arr, axis, boolean, choice, guard, join, quaternion,
+                     string, vector)
 from .curves import curve
 from .values import local_rotation, vector_source
 
@@ -21,7 +22,8 @@ PC_FIELDS = ("paths", "percent", "follow", "bank", "bank_amount", "smoothness",
              "axis", "flip")
 
 
-def path_constraint(v, ptr, ctx, tb, shapes: Mapping[str, Shape], time: Time):
+def path_constraint(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
+                    time: Time) -> PathConstraint:
     f = Fields(v, ptr, ctx, PC_FIELDS, "a path_constraint object")
     raw = f.req("paths", arr, "an array of paths", 1, None, "path")
     paths = [guard(ctx, _path_target, p, join(f.at("paths"), i), ctx, tb, shapes)
@@ -72,7 +74,8 @@ def _path_target(p, pp, ctx, tb, shapes):
     return PathTarget(shape, weight)
 
 
-def position_value(v, ptr, ctx, tb, shapes, time):
+def position_value(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
+                   time: Time) -> PositionValue:
     return PositionValue(vector_source(v, ptr, ctx, tb))
 
 
@@ -96,7 +99,8 @@ def _position_layer(v, ptr, ctx, tb, shapes, time):
                          f.opt("name", None, string))
 
 
-def position_list(v, ptr, ctx, tb, shapes, time):
+def position_list(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
+                  time: Time) -> PositionList:
     f = Fields(v, ptr, ctx, ("average", "layers"), "a position_list object")
     raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_layers, "layer")
     layers = [guard(ctx, _position_layer, x, join(f.at("layers"), i), ctx, tb, shapes, time)
@@ -120,7 +124,8 @@ def _look_at_target(v, ptr, ctx, tb):
                         f.opt("weight", ConstantCurve(50.0), curve, ctx, tb))
 
 
-def look_at(v, ptr, ctx, tb, shapes=None, time=None):
+def look_at(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: object = None,
+            time: object = None) -> LookAt:
     f = Fields(v, ptr, ctx, LOOK_AT_FIELDS, "a look_at object")
     raw = f.req("targets", arr, "an array of targets", 1, ctx.limits.max_keys, "target")
     targets = tuple(_look_at_target(t, join(f.at("targets"), i), ctx, tb) for i, t in enumerate(raw))
@@ -162,7 +167,8 @@ def _rotation_layer(v, ptr, ctx, tb, shapes, time):
                          f.opt("name", None, string))
 
 
-def rotation_list(v, ptr, ctx, tb, shapes, time):
+def rotation_list(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
+                  time: Time) -> RotationList:
     f = Fields(v, ptr, ctx, ("average", "layers"), "a rotation_list object")
     raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_layers, "layer")
     layers = [guard(ctx, _rotation_layer, x, join(f.at("layers"), i), ctx, tb, shapes, time)
@@ -172,5 +178,6 @@ def rotation_list(v, ptr, ctx, tb, shapes, time):
     return RotationList(tuple(layers), f.opt("average", False, boolean))
 
 
-def rotation_value(v, ptr, ctx, tb, shapes, time):
+def rotation_value(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
+                   time: Time) -> RotationValue:
     return RotationValue(local_rotation(v, ptr, ctx))
