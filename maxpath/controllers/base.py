@@ -145,7 +145,7 @@ class Unknown:
     translation unknown (16.2) from a rotation one (16.3); ``needs`` says what an anchor must
     show for the solve to determine it."""
     field: str
-    key: Tuple
+    key: Tuple[Any, ...]
     translation: bool
     needs: str
 
@@ -164,24 +164,25 @@ class Anchored(Protocol):
     """What a controller kind whose constants a version 4 file may give as "anchor" also has:
     the solve lives with the controller it inverts (semantics 16)."""
 
-    def unknowns(self, spec, at: str) -> Tuple[Unknown, ...]:
+    def unknowns(self, spec: Any, at: str) -> Tuple[Unknown, ...]:
         """Its anchored fields (``at``: where its container is in the file, from the object);
         raises :class:`Unsolvable` for a layout the solve cannot invert."""
         ...
 
-    def with_constant(self, spec, key: Tuple, value):
+    def with_constant(self, spec: Any, key: Tuple[Any, ...], value: Any) -> Any:
         """The spec with the solved constant in place, as if the file had given it."""
         ...
 
 
 class AnchoredPosition(Anchored, Protocol):
-    def coefficient(self, specs: Sequence, key: Tuple, rows: Rows, tables) -> np.ndarray:
+    def coefficient(self, specs: Sequence[Any], key: Tuple[Any, ...], rows: Rows,
+                    tables: SceneTables) -> np.ndarray:
         """(R,) c(t) of 16.2: the world translation is ``a(t) + c(t) X``."""
         ...
 
 
 class AnchoredRotation(Anchored, Protocol):
-    def solve(self, compiled, specs: Sequence, key: Tuple, rows: Rows, running: Running,
+    def solve(self, compiled: Any, specs: Sequence[Any], key: Tuple[Any, ...], rows: Rows, running: Running,
               worlds: Worlds, target3: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """(R, 4) unit quaternions of the constant read off each row's anchor and the (R,) mask
         of the rows where that is a rotation (16.3); ``target3`` is the anchor's 3x3 with the
@@ -189,11 +190,11 @@ class AnchoredRotation(Anchored, Protocol):
         ...
 
 
-def anchored_position(kind) -> AnchoredPosition:
+def anchored_position(kind: object) -> AnchoredPosition:
     return cast(AnchoredPosition, kind)
 
 
-def anchored_rotation(kind) -> AnchoredRotation:
+def anchored_rotation(kind: object) -> AnchoredRotation:
     return cast(AnchoredRotation, kind)
 
 

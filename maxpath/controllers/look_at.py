@@ -9,7 +9,7 @@ applies its constant offset, and replaces only the essential rotation of the run
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any, Hashable, List, Optional, Sequence, Tuple
+from typing import TYPE_CHECKING, Any, Dict, Hashable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -40,11 +40,12 @@ CONDITIONS = {
 }
 
 
-def _norm(v):
-    return np.sqrt(np.einsum("...i,...i->...", v, v))
+def _norm(v: np.ndarray) -> np.ndarray:
+    out: np.ndarray = np.sqrt(np.einsum("...i,...i->...", v, v))
+    return out
 
 
-def _unit(v):
+def _unit(v: np.ndarray) -> np.ndarray:
     """N(v), with N(0) = 0 (15.6)."""
     n = _norm(v)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -66,7 +67,8 @@ def projection_on_perp_plane(u: np.ndarray, n: np.ndarray) -> Tuple[np.ndarray, 
     return _unit(np.cross(c, n)), fallback
 
 
-def look_at_frame(v: np.ndarray, u: np.ndarray, ta: int, sa: int, sa_flip: bool):
+def look_at_frame(v: np.ndarray, u: np.ndarray, ta: int, sa: int,
+                  sa_flip: bool) -> Tuple[np.ndarray, np.ndarray]:
     """R_la (15.3): row ``ta`` is the view direction v, row ``sa`` the up vector projected off
     it, the third row their right-handed completion (or, when ta == sa, the code's fixed
     completions). Returns (rows, fallback mask)."""
@@ -91,7 +93,7 @@ def look_at_frame(v: np.ndarray, u: np.ndarray, ta: int, sa: int, sa_flip: bool)
     return rows, fallback
 
 
-def polar_stretch(m3: np.ndarray):
+def polar_stretch(m3: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """(f * S, singular mask) of the running 3x3 (15.4): ``T3 = S * Qp`` with ``S = (T3
     T3^T)^(1/2)`` symmetric positive definite and ``f = sign(det T3)``; S is exactly the identity
     where T3 is a rotation to rounding."""
@@ -113,7 +115,7 @@ class LookAtGroup:
     """Look-at constraints with one ``group_key`` (the same targets, upnode and flags)."""
     keeps_matrix = True  # it keeps the entering stretch and position
 
-    def __init__(self, specs: Sequence[LookAt], tables):
+    def __init__(self, specs: Sequence[LookAt], tables: SceneTables):
         tb = tables.timebase
         self.spec = spec = specs[0]
         self.targets = [t.node for t in spec.targets]
@@ -134,7 +136,8 @@ class LookAtGroup:
         return [(code, f"targets[{k}].weight: {text}") for k, w in enumerate(self.weights)
                 for code, text in w.warnings(member)]
 
-    def frame(self, rows: Rows, source: np.ndarray, worlds: Worlds, cond) -> np.ndarray:
+    def frame(self, rows: Rows, source: np.ndarray, worlds: Worlds,
+              cond: Dict[str, np.ndarray]) -> np.ndarray:
         """R_la at the rows (15.2-15.3, degenerate cases 15.6), from the source position."""
         spec = self.spec
         n = len(rows)
@@ -180,14 +183,16 @@ class LookAtGroup:
                 cond[key] = cond[key] | mask if key in cond else mask
         return r
 
-    def rotation(self, rows: Rows, source: np.ndarray, worlds: Worlds, cond) -> np.ndarray:
+    def rotation(self, rows: Rows, source: np.ndarray, worlds: Worlds,
+                 cond: Dict[str, np.ndarray]) -> np.ndarray:
         """Rot (15.4): ``O * R_la`` with Keep Initial Offset, else ``R_la * U``."""
         r = self.frame(rows, source, worlds, cond)
         if self._offset is None:
             return r
         table, shared = self._offset
         off = table if shared else table[rows.member]
-        return np.matmul(off, r) if self.spec.relative else np.matmul(r, off)
+        out: np.ndarray = np.matmul(off, r) if self.spec.relative else np.matmul(r, off)
+        return out
 
     def look_at(self, rows: Rows, running: Running, worlds: Worlds) -> np.ndarray:
         """LA(T)3 = f * S * Rot (15.4) for the running matrix."""
@@ -198,7 +203,8 @@ class LookAtGroup:
         if singular.any():
             raise RowError("look-at: the matrix it receives is singular (a zero scale above it), so "
                            "its stretch is undefined (semantics 15.6)", int(np.flatnonzero(singular)[0]))
-        return np.matmul(stretch, rot)
+        out: np.ndarray = np.matmul(stretch, rot)
+        return out
 
     def apply(self, rows: Rows, running: Running, worlds: Worlds) -> None:
         running.m3 = self.look_at(rows, running, worlds)
@@ -250,7 +256,7 @@ class LookAtKind(ControllerKind[LookAt]):
                              "are divided out") for key in spec.anchored)
 
     @staticmethod
-    def with_constant(spec: LookAt, key: Tuple, value) -> LookAt:
+    def with_constant(spec: LookAt, key: Tuple[Any, ...], value: Any) -> LookAt:
         (name,) = key
         x, y, z, w = (float(v) for v in value)
         if name == "relative_offset":
@@ -258,8 +264,8 @@ class LookAtKind(ControllerKind[LookAt]):
         return replace(spec, orientation_offset=(x, y, z, w), anchored=())
 
     @staticmethod
-    def solve(compiled: LookAtGroup, specs: Sequence[LookAt], key: Tuple, rows: Rows, running: Running,
-              worlds: Worlds, target3: np.ndarray):
+    def solve(compiled: LookAtGroup, specs: Sequence[LookAt], key: Tuple[Any, ...], rows: Rows,
+              running: Running, worlds: Worlds, target3: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """16.3 (15.5): the constraint writes ``LA(T)3 = f S Rot`` (15.4), so ``Rot = (f S)^-1
         target3``; with ``R_la`` from 15.2-15.3 at the anchor, Keep Initial Offset's ``O = Rot
         R_la^-1``, the Set Orientation offset ``U = R_la^-1 Rot``. Returns the offsets as unit
@@ -283,7 +289,9 @@ ROTATION_TOLERANCE = 1e-6  # 16.3: orthonormal rows within this, det > 0
 def is_rotation(m3: np.ndarray) -> np.ndarray:
     """(R,) mask: each 3x3 is a rotation within 1e-6 (16.3)."""
     gram = np.matmul(m3, np.swapaxes(m3, -1, -2))
-    return (np.abs(gram - np.eye(3)).max(axis=(-1, -2)) <= ROTATION_TOLERANCE) & (np.linalg.det(m3) > 0)
+    orthonormal = np.abs(gram - np.eye(3)).max(axis=(-1, -2)) <= ROTATION_TOLERANCE
+    out: np.ndarray = orthonormal & (np.linalg.det(m3) > 0)
+    return out
 
 
 KIND = LookAtKind()

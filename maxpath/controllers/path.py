@@ -32,6 +32,8 @@ EPS_NORMAL_TERM = 1e-9
 EPS_NORMAL_SUM = 1e-6
 BANK_STEPS = 5
 
+Mats = Dict[int, Optional[np.ndarray]]  # id(path) -> its shape's (F, 4, 3) transforms, None: static
+
 WORLD_Y = np.array([0.0, 1.0, 0.0])
 WORLD_Z = np.array([0.0, 0.0, 1.0])
 
@@ -51,7 +53,8 @@ CONDITIONS = {
 def fold_percent(per: np.ndarray, loop: bool) -> np.ndarray:
     """Percent folding (section 3); ``per`` is a fraction (100 % = 1)."""
     if not loop:
-        return np.clip(per, 0.0, 1.0)
+        clipped: np.ndarray = np.clip(per, 0.0, 1.0)
+        return clipped
     per = per.copy()
     high = per > 1.0
     if high.any():
@@ -72,7 +75,8 @@ def normalize(v: np.ndarray, n: Optional[np.ndarray] = None) -> np.ndarray:
     with np.errstate(divide="ignore"):
         inv = 1.0 / n
     inv[n == 0.0] = 0.0
-    return v * inv[..., None]
+    out: np.ndarray = v * inv[..., None]
+    return out
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -102,7 +106,7 @@ class _BankWindow:
     """The bank's window of seven samples on the last path (section 6.5): their parameters,
     which the caller looks up with its other samples, then the angle from the points."""
 
-    def __init__(self, group: "PathGroup", obj, ticks, u):
+    def __init__(self, group: "PathGroup", obj: np.ndarray, ticks: np.ndarray, u: np.ndarray):
         path = group.paths[-1]
         self.tr = tr = group.smoothness.at(obj, ticks) * 0.04   # 3ds Max scales the UI values
         self.amount = group.bank_amount.at(obj, ticks) * 100.0
@@ -124,7 +128,7 @@ class _BankWindow:
             self.columns.append(uu)
             uu = uu + tr
 
-    def angle(self, p: np.ndarray, cond) -> np.ndarray:
+    def angle(self, p: np.ndarray, cond: Dict[str, np.ndarray]) -> np.ndarray:
         """The bank angle a per row from the window's points p (7, F, 3): the mean over the
         active steps of cross_z(N(p_k+1 - p_k), N(p_k - p_k-1)) * amount / |p_k - p_k-1|,
         a zero chord contributing 0 (section 6.6)."""
@@ -164,7 +168,7 @@ class _BankWindow:
 class PathGroup:
     """Path constraints with one ``group_key``, compiled for a timebase (section 3-6)."""
 
-    def __init__(self, pcs: Sequence[PathConstraint], tables):
+    def __init__(self, pcs: Sequence[PathConstraint], tables: SceneTables):
         tb = tables.timebase
         pc = pcs[0]
         self.pc = pc  # the flags every member shares
@@ -261,7 +265,8 @@ class PathGroup:
         return pos, rot
 
     # -- section 6 --------------------------------------------------------------------------------
-    def _chord(self, u, w, mats, step):
+    def _chord(self, u: np.ndarray, w: List[np.ndarray], mats: Mats,
+               step: float) -> Tuple[np.ndarray, np.ndarray]:
         """Weighted raw chord sum and the magnitude its ~0 test is measured against."""
         t = np.zeros((len(u), 3))
         scale = np.zeros(len(u))
@@ -272,7 +277,9 @@ class PathGroup:
             scale += wk * np.maximum(norm(plus), norm(minus))
         return t, scale
 
-    def _orientation(self, u, w, mats, tangent, scale, angle, cond) -> np.ndarray:
+    def _orientation(self, u: np.ndarray, w: List[np.ndarray], mats: Mats, tangent: np.ndarray,
+                     scale: np.ndarray, angle: Optional[np.ndarray],
+                     cond: Dict[str, np.ndarray]) -> np.ndarray:
         """R from the tangent chord (6.1), the default frame or the path's normal (6.2, 6.3),
         the axis (6.4) and the bank angle (6.5, None without bank)."""
         pc = self.pc
@@ -325,7 +332,7 @@ class PathGroup:
                     cond[key] = cond[key] & ~tiny
         return rot
 
-    def _default_frame(self, x, cond):
+    def _default_frame(self, x: np.ndarray, cond: Dict[str, np.ndarray]) -> Tuple[np.ndarray, np.ndarray]:
         """Y = N(Z x X), Z = X x Y; world Y instead of Z when X is vertical (section 6.3, 6.6).
         Z x X is (-X.y, X.x, 0): written out, as np.cross would compute it."""
         y = np.empty_like(x)
@@ -339,7 +346,7 @@ class PathGroup:
         y = normalize(y)
         return y, cross(x, y)
 
-    def _path_normal(self, mats):
+    def _path_normal(self, mats: Mats) -> Tuple[np.ndarray, np.ndarray]:
         """The average normal of path 0 from 20 samples (section 6.2) and its ~0 mask."""
         path = self.paths[0]
         m = mats[id(path)]
@@ -363,7 +370,7 @@ class PathGroup:
         bad = ~keep.any(axis=1) | (norm(total) <= EPS_NORMAL_SUM)
         return normalize(total), bad  # (1, 3) for a static path: broadcast over frames
 
-def _subset(mats, idx):
+def _subset(mats: Mats, idx: np.ndarray) -> Mats:
     return {k: (None if v is None else v[idx]) for k, v in mats.items()}
 
 
@@ -410,7 +417,8 @@ class PathKind(ControllerKind[PathConstraint]):
                      for key in spec.anchored)
 
     @staticmethod
-    def coefficient(specs: Sequence[PathConstraint], key: Tuple, rows: Rows, tables) -> np.ndarray:
+    def coefficient(specs: Sequence[PathConstraint], key: Tuple[Any, ...], rows: Rows,
+                    tables: SceneTables) -> np.ndarray:
         """c(t) of 16.2: the world position (section 5) is the weighted path point plus the
         relative offset where the weights' sum is > 0, and the base position where it is 0."""
         tb = tables.timebase
@@ -422,7 +430,7 @@ class PathKind(ControllerKind[PathConstraint]):
         return np.where(zero if key[0] == "base_position" else ~zero, 1.0, 0.0)
 
     @staticmethod
-    def with_constant(spec: PathConstraint, key: Tuple, value) -> PathConstraint:
+    def with_constant(spec: PathConstraint, key: Tuple[Any, ...], value: Any) -> PathConstraint:
         (name,) = key
         x, y, z = (float(v) for v in value)
         left = tuple(k for k in spec.anchored if k != name)

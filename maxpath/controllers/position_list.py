@@ -19,7 +19,7 @@ import numpy as np
 
 from ..curves import curve_text, stack_curves
 from ..model import PathConstraint, PositionList
-from .base import ControllerKind, Rows, Running, Target, Unknown, Worlds, anchored_position, under
+from .base import Compiled, ControllerKind, Rows, Running, Target, Unknown, Worlds, anchored_position, under
 
 if TYPE_CHECKING:
     from ..readers.build.fields import Surroundings
@@ -30,7 +30,7 @@ def _subset(rows: Rows, idx: np.ndarray) -> Rows:
     return Rows(rows.member[idx], rows.ticks[idx], rows.frame[idx])
 
 
-def apply_on(group, rows: Rows, running: Running, worlds: Worlds, idx: np.ndarray) -> Running:
+def apply_on(group: Compiled, rows: Rows, running: Running, worlds: Worlds, idx: np.ndarray) -> Running:
     """Run ``group`` on the rows ``idx`` of ``running`` only; returns what it made of them (the
     caller merges it). Conditions come back as masks over those rows."""
     sub = Running(None if running.m3 is None else running.m3[idx], running.t[idx].copy())
@@ -49,7 +49,7 @@ def merge_conditions(running: Running, sub: Running, idx: np.ndarray, n: int) ->
 class PositionListGroup:
     keeps_matrix = True  # its layers act on the entering matrix
 
-    def __init__(self, specs: Sequence[PositionList], tables):
+    def __init__(self, specs: Sequence[PositionList], tables: SceneTables):
         from . import position_kind  # the registry imports this module
         tb = tables.timebase
         first = specs[0]
@@ -173,7 +173,8 @@ class PositionListKind(ControllerKind[PositionList]):
         return tuple(out)
 
     @staticmethod
-    def coefficient(specs: Sequence[PositionList], key: Tuple, rows: Rows, tables) -> np.ndarray:
+    def coefficient(specs: Sequence[PositionList], key: Tuple[Any, ...], rows: Rows,
+                    tables: SceneTables) -> np.ndarray:
         """c(t) of 16.2 for layer i: ``A(w_i) * c_i * prod (1 - A(w_j))`` over the later path
         layers j with ``w_j != 0`` (each moves the point from the previous layers' by A(w_j)
         towards its own, 14.1); offset layers move it by amounts that do not involve X."""
@@ -202,7 +203,7 @@ class PositionListKind(ControllerKind[PositionList]):
         return c
 
     @staticmethod
-    def with_constant(spec: PositionList, key: Tuple, value) -> PositionList:
+    def with_constant(spec: PositionList, key: Tuple[Any, ...], value: Any) -> PositionList:
         from . import position_kind
         i = key[0]
         layers = list(spec.layers)

@@ -20,7 +20,7 @@ class PositionValueGroup:
     keeps_matrix = True   # it moves along the entering 3x3
     has_warnings = False
 
-    def __init__(self, specs: Sequence[PositionValue], tables):
+    def __init__(self, specs: Sequence[PositionValue], tables: SceneTables):
         self.value = VectorTrack([s.value for s in specs], tables.timebase)
 
     def warnings(self, member: int) -> List[Tuple[str, str]]:

@@ -37,7 +37,8 @@ IDENTITY_Q = np.array([0.0, 0.0, 0.0, 1.0])
 
 def _orthonormal(m3: np.ndarray) -> np.ndarray:
     gram = np.matmul(m3, np.swapaxes(m3, -1, -2))
-    return np.abs(gram - np.eye(3)).max(axis=(-1, -2)) <= ORTHONORMAL
+    out: np.ndarray = np.abs(gram - np.eye(3)).max(axis=(-1, -2)) <= ORTHONORMAL
+    return out
 
 
 def _uniform_stretch(m3: np.ndarray) -> np.ndarray:
@@ -49,7 +50,7 @@ def _uniform_stretch(m3: np.ndarray) -> np.ndarray:
 class RotationListGroup:
     keeps_matrix = True
 
-    def __init__(self, specs: Sequence[RotationList], tables):
+    def __init__(self, specs: Sequence[RotationList], tables: SceneTables):
         from . import rotation_kind  # the registry imports this module
         tb = tables.timebase
         first = specs[0]
@@ -71,7 +72,8 @@ class RotationListGroup:
             out += [(code, f"layers[{i}].weight: {text}") for code, text in weights.warnings(member)]
         return out
 
-    def _delta(self, group, is_look_at, rows: Rows, m3: np.ndarray, running: Running, idx, worlds):
+    def _delta(self, group: Any, is_look_at: bool, rows: Rows, m3: np.ndarray, running: Running,
+               idx: np.ndarray, worlds: Worlds) -> np.ndarray:
         """D3 of one layer on the rows ``idx``, measured against the running 3x3 ``m3``."""
         sub_rows = _subset(rows, idx)
         if not is_look_at:
@@ -89,9 +91,11 @@ class RotationListGroup:
         for key, mask in sub.conditions.items():
             full = running.conditions.setdefault(key, np.zeros(len(rows), dtype=bool))
             full[idx] |= mask
-        return np.matmul(la, np.linalg.inv(t3))
+        delta: np.ndarray = np.matmul(la, np.linalg.inv(t3))
+        return delta
 
-    def apply(self, rows: Rows, running: Running, worlds: Worlds, lo: int = 0, hi=None) -> None:
+    def apply(self, rows: Rows, running: Running, worlds: Worlds, lo: int = 0,
+              hi: Optional[int] = None) -> None:
         """The layers ``lo`` to ``hi`` (default: all) on the running matrix."""
         n = len(rows)
         m3 = running.m3 if running.m3 is not None else np.broadcast_to(np.eye(3), (n, 3, 3))
@@ -180,7 +184,7 @@ class RotationListKind(ControllerKind[RotationList]):
         return tuple(out)
 
     @staticmethod
-    def with_constant(spec: RotationList, key: Tuple, value) -> RotationList:
+    def with_constant(spec: RotationList, key: Tuple[Any, ...], value: Any) -> RotationList:
         from . import rotation_kind
         i = key[0]
         layers = list(spec.layers)
@@ -190,8 +194,9 @@ class RotationListKind(ControllerKind[RotationList]):
         return replace(spec, layers=tuple(layers))
 
     @staticmethod
-    def solve(compiled: RotationListGroup, specs: Sequence[RotationList], key: Tuple, rows: Rows,
-              running: Running, worlds: Worlds, target3: np.ndarray):
+    def solve(compiled: RotationListGroup, specs: Sequence[RotationList], key: Tuple[Any, ...],
+              rows: Rows, running: Running, worlds: Worlds,
+              target3: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """16.3: additive, the layer at full weight sets ``T3 = LA(T)3`` (14.2) and each later
         rotation layer pre-rotates it by ``D_j``; so ``LA(T)3 = (D_n ... D_i+1)^-1 target3``,
         and the layer's own solve reads its offset off that, on the matrix the earlier layers
@@ -212,7 +217,7 @@ class RotationListKind(ControllerKind[RotationList]):
         return q, ok & _uniform_stretch(np.array(entering))
 
 
-def constant_value(c) -> Optional[float]:
+def constant_value(c: object) -> Optional[float]:
     """The value of a curve that is a constant (a number, or a single key: section 2), else None."""
     if isinstance(c, ConstantCurve):
         return c.value

@@ -21,7 +21,7 @@ class RotationValueGroup:
     """Rotation values of one group: a single member's track (static or sampled), or the static
     rotations of a crowd as one row per member."""
 
-    def __init__(self, specs: Sequence[RotationValue], tables):
+    def __init__(self, specs: Sequence[RotationValue], tables: SceneTables):
         if len(specs) == 1:
             self.single: Optional[LocalRotation] = LocalRotation(specs[0].value, tables.timebase)
             self._rows = None

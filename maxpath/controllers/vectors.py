@@ -4,7 +4,7 @@ scale: semantics 9) or three float curves (Position XYZ: semantics 2), for a gro
 evaluated on (member, tick) rows. Numpy only."""
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -15,7 +15,7 @@ from ..model import SampledVectors, VectorCurves
 from ..timebase import Timebase
 
 
-def vector_key(value) -> object:
+def vector_key(value: object) -> object:
     """Values with equal keys evaluate together: constants and curve triples batch (per-member
     tables), sampled vectors keep their member alone (None)."""
     if isinstance(value, SampledVectors):
@@ -26,7 +26,7 @@ def vector_key(value) -> object:
 class VectorTrack:
     """The members' vector values at rows: ``at(member, ticks) -> (R, 3)``."""
 
-    def __init__(self, values: Sequence, tb: Timebase):
+    def __init__(self, values: Sequence[Any], tb: Timebase):
         first = values[0]
         self._curves = self._sampled = self._constant = None
         if isinstance(first, VectorCurves):
