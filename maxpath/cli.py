@@ -21,6 +21,7 @@ from .errors import ExitCode, MaxpathError, UsageError
 from .formats import FAMILIES, FORMATS, format_for
 from .options import BakeOptions, FrameOptions, Limits, ReduceOptions
 from .text import listing, one_line, plural
+from .text import shown as shown_name
 
 # the comparison defaults, without importing numpy (a test holds them equal to comparison's)
 DEFAULT_POS_TOL = 1e-3
@@ -611,8 +612,10 @@ def print_diff(result, as_json: bool):
                    "maxpath.compare() has the same default.")
 @click.option("--rot-tol-deg", type=click.FloatRange(min=0), default=DEFAULT_ROT_TOL_DEG,
               show_default=True, help="Rotation tolerance, degrees.")
-@click.option("--frames", metavar="A:B[:STEP]", help="Compare at these frames (files are "
-              "interpolated as their players do); default: the frames both sides have.")
+@click.option("--frames", metavar="A:B[:STEP]", help="Compare at these frames, in each side's own "
+              "frame numbers (a scene's frames, a file's time codes: a --start-at bake's renumbered "
+              "ones); files are interpolated as their players do. Default: the frames both sides "
+              "have; fewer than all of either side is a warning, none an error.")
 @click.option("--object", "objects", multiple=True, metavar="NAME",
               help="Compare only this object or computed node (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
@@ -646,13 +649,47 @@ def diff(a, b, **kw):
     scene_units = [t.meters_per_unit for t, p in ((tracks_a, a), (tracks_b, b))
                    if p.lower().endswith((".json", ".xml"))]
     units = scene_units[0] if scene_units else None
+    if fr is not None:
+        _check_frames_inside(a, b, rng, lenient, limits)
     result = compare(tracks_a, tracks_b, kw.pop("pos_tol"), kw.pop("rot_tol_deg"), units=units)
+    _say_what_was_compared(a, b, result)
     if html_report:
         from .atomic import write_bytes_atomic
         from .view.page import diff_report
         write_bytes_atomic(html_report, diff_report(a, b, result, rng, not lenient, limits))
         info(f"wrote {html_report}")
     print_diff(result, kw.pop("as_json"))
+
+
+def _say_what_was_compared(a: str, b: str, result) -> None:
+    """diff compares at the frames both sides have: fewer than all of either side is a warning
+    naming the counts, none at all an error (a verdict on nothing is no verdict)."""
+    if result.objects and all(o.frames_compared == 0 for o in result.objects):
+        o = result.objects[0]
+        raise UsageError(f"{a} and {b}: no frame of one is a frame of the other ({o.frames_in_a} frames "
+                         f"in A, {o.frames_in_b} in B): nothing compared (give --frames to compare "
+                         "at frames of your choice, the files interpolated)")
+    for o in result.objects:
+        if o.partly_compared:
+            warn(f"{shown_name(o.name)}: compared at {o.frames_compared} of A's {o.frames_in_a} frames "
+                 f"and of B's {o.frames_in_b} (the others are on one side only)")
+
+
+def _check_frames_inside(a: str, b: str, rng, lenient: bool, limits) -> None:
+    """--frames outside both files' ranges would compare values held past their ends: refused."""
+    from .comparison import load_tracks  # lazy: numpy
+    spans = []
+    for path in (a, b):
+        own = load_tracks(path, None, lenient, limits)
+        frames = [f for t in own.tracks.values() for f in (t.frames[:1].tolist() + t.frames[-1:].tolist())]
+        if frames:
+            spans.append((min(frames), max(frames)))
+    start, end = rng[0], rng[1]
+    if spans and all(end < lo or start > hi for lo, hi in spans):
+        held = ", ".join(f"{side} has frames {lo:g}..{hi:g}"
+                         for side, (lo, hi) in zip("AB", spans, strict=False))
+        raise UsageError(f"--frames {start:g}:{end:g}: outside both files ({held}): only their held end "
+                         "values would be compared")
 
 
 def _existing(path):

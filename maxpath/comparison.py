@@ -41,6 +41,13 @@ class ObjectDiff:
     frames: Optional[np.ndarray] = field(default=None, repr=False, compare=False)
     position_errors: Optional[np.ndarray] = field(default=None, repr=False, compare=False)
     rotation_errors_deg: Optional[np.ndarray] = field(default=None, repr=False, compare=False)
+    frames_in_a: int = 0   # the frames each side has (of those asked for, with frames=)
+    frames_in_b: int = 0
+
+    @property
+    def partly_compared(self) -> bool:
+        """Fewer frames compared than one side has (retimed bakes share a few instants only)."""
+        return self.frames_compared < max(self.frames_in_a, self.frames_in_b)
 
     @property
     def ok(self) -> bool:
@@ -131,6 +138,9 @@ class DiffResult:
                 if fr:
                     listed = ", ".join(f"{f:g}" for f in fr[:10]) + (" ..." if len(fr) > 10 else "")
                     lines.append(f"    {len(fr)} frames only in {side}: {listed}")
+            if o.partly_compared:
+                lines.append(f"    compared at {o.frames_compared} of A's {o.frames_in_a} frames and of "
+                             f"B's {o.frames_in_b}")
             if o.frames_outside_the_other:
                 lines.append(f"    {o.frames_outside_the_other} of them beyond the other side's "
                              "range: the bakes do not cover the same frames")
@@ -165,7 +175,8 @@ class DiffResult:
                              "worst_position_frame": o.worst_position_frame,
                              "worst_rotation_frame": o.worst_rotation_frame,
                              "frames_past_tolerance": o.frames_past_tolerance,
-                             "frames_outside_the_other": o.frames_outside_the_other, "ok": o.ok}
+                             "frames_outside_the_other": o.frames_outside_the_other,
+                             "frames_in_a": o.frames_in_a, "frames_in_b": o.frames_in_b, "ok": o.ok}
                             for o in self.objects]}
 
 
@@ -239,7 +250,8 @@ def compare(a: TrackSet, b: TrackSet, pos_tol: float = DEFAULT_POS_TOL,
         objects.append(ObjectDiff(name, len(ia), float(pe.max()) if len(pe) else 0.0,
                                   float(re.max()) if len(re) else 0.0,
                                   float(track_a.frames[ia[bad[0]]]) if len(bad) else None, only_a, only_b,
-                                  wp, wr, int(len(bad)), outside, track_a.frames[ia], pe, re))
+                                  wp, wr, int(len(bad)), outside, track_a.frames[ia], pe, re,
+                                  frames_in_a=len(sel_a), frames_in_b=len(sel_b)))
     return DiffResult(a.label, b.label, pos_tol, rot_tol_deg, units, objects,
                       [n for n in a.tracks if n not in b.tracks],
                       [n for n in b.tracks if n not in a.tracks], rates=rates)

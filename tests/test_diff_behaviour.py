@@ -142,3 +142,44 @@ def test_gltf_reader_takes_normalized_integer_rotations(tmp_path):
         assert r.exit_code == 0, r.stdout
         r = run("diff", QUICK, out, "--rot-tol-deg", "1e-6")
         assert r.exit_code == 1  # quantized: the reader did read the integers, not garbage
+
+
+# --- how much was compared ----------------------------------------------------------------------
+
+def _bakes(tmp_path, **named):
+    from click.testing import CliRunner
+    from maxpath.cli import main
+    quick = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "samples",
+                         "quickstart.json")
+    for name, args in named.items():
+        r = CliRunner().invoke(main, ["bake", quick, "-o", str(tmp_path / name), *args])
+        assert r.exit_code == 0, r.output
+    return quick
+
+
+def test_diff_says_how_many_frames_it_compared_of_how_many(tmp_path):
+    import subprocess
+    import sys
+    _bakes(tmp_path, **{"a.usda": [], "b.usda": ["--fps", "24"]})
+    r = subprocess.run([sys.executable, "-m", "maxpath.cli", "diff", str(tmp_path / "a.usda"),
+                        str(tmp_path / "b.usda")], capture_output=True, text=True, check=False, timeout=300)
+    assert r.returncode == 0, r.stderr  # the shared instants agree
+    assert "maxpath: warning: Box001: compared at 21 of A's 101 frames and of B's 81" in r.stderr
+    assert "compared at 21 of A's 101 frames and of B's 81" in r.stdout
+
+
+def test_diff_with_nothing_in_common_or_frames_outside_both_is_an_error(tmp_path):
+    import subprocess
+    import sys
+    quick = _bakes(tmp_path, **{"a.usda": ["--frames", "0:10"], "b.usda": ["--frames", "50:60"]})
+    exe = [sys.executable, "-m", "maxpath.cli", "diff"]
+    r = subprocess.run(exe + [str(tmp_path / "a.usda"), str(tmp_path / "b.usda")], capture_output=True,
+                       text=True, check=False, timeout=300)
+    assert r.returncode == 2 and "nothing compared" in r.stderr and len(r.stderr.splitlines()) == 1, r.stderr
+    r = subprocess.run(exe + [quick, str(tmp_path / "a.usda"), "--frames", "500:600"], capture_output=True,
+                       text=True, check=False, timeout=300)
+    assert r.returncode == 2 and "--frames 500:600: outside both files" in r.stderr, r.stderr
+    assert r.stdout == ""
+    shown = subprocess.run(exe + ["--help"], capture_output=True, text=True, check=True).stdout
+    help_text = " ".join(shown.split())
+    assert "in each side's own frame numbers" in help_text
