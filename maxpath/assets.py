@@ -48,7 +48,8 @@ class DryRun:
     changes: List[str]
 
 
-def _match(scene: Scene, names: Sequence[str], asset, target: AssetTarget, field_name: str) -> Matching:
+def _match(scene: Scene, names: Sequence[str], asset: Asset[Any], target: AssetTarget,
+           field_name: str) -> Matching:
     known = [o.name for o in scene.objects] + [n.name for n in scene.nodes]
     unknown = [k for k, _ in target.mapping if k not in known]
     if unknown:
@@ -59,14 +60,15 @@ def _match(scene: Scene, names: Sequence[str], asset, target: AssetTarget, field
                    field_name, asset.normalize, asset.prefer)
 
 
-def _depth(asset, key) -> int:
+def _depth(asset: Asset[Any], key: Any) -> int:
     d = 0
     while (key := asset.parent_of(key)) is not None:
         d += 1
     return d
 
 
-def parent_worlds(asset, key, matched: Dict, worlds: Dict, frames: np.ndarray, fps: float) -> np.ndarray:
+def parent_worlds(asset: Asset[Any], key: Any, matched: Dict[Any, str], worlds: Dict[Any, np.ndarray],
+                  frames: np.ndarray, fps: float) -> np.ndarray:
     """(F, 4, 4) the world of a matched prim's parent **as the result composes** (output.md,
     version 3 additions): where an ancestor is matched too, its world is maxpath's (``worlds``),
     times the asset's own locals of the prims between; otherwise the asset's own composition."""
@@ -81,7 +83,8 @@ def parent_worlds(asset, key, matched: Dict, worlds: Dict, frames: np.ndarray, f
     chain = asset.local_chain(parent, ancestor, frames, fps)
     if chain is None:  # a prim between resets the transform stack: the ancestor does not reach it
         return asset.parent_worlds(key, frames, fps)
-    return np.matmul(chain, worlds[ancestor])
+    out: np.ndarray = np.matmul(chain, worlds[ancestor])
+    return out
 
 
 def _opened(scene: Scene, output: str, target: AssetTarget, options: BakeOptions, fmt: Optional[str],

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import partial
-from typing import Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Callable, Dict, Iterator, List, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 
@@ -69,7 +69,7 @@ def output_layout(scene: Scene, objects: Sequence[str]) -> List[Tuple[str, str, 
             wanted.add(p)
             p = scene.entity(p).parent
     out: List[Tuple[str, str, Optional[str]]] = []
-    placed: set = set()
+    placed: Set[str] = set()
     nodes: List[Union[Node, SceneObject]] = [n for n in scene.nodes if n.name in wanted]
     objs: List[Union[Node, SceneObject]] = [o for o in scene.objects if o.name in wanted]
     while nodes or objs:  # the readers refuse cycles: each round places at least one item
@@ -332,10 +332,10 @@ def prepare_streamed(scene: Scene, options: BakeOptions, output_format: Format, 
     data = _data(scene, options, sc)
     total = len(sc.layout)
 
-    def produce():  # in the worker: one thread, the other core authors
+    def produce() -> Iterator[Tuple[BakedNode, List[Diagnostic]]]:  # in the worker: one thread
         return bake_nodes(scene, sc, options, None, _Bake(scene, sc, workers=1))
 
-    def nodes():
+    def nodes() -> Iterator[BakedNode]:
         for done, (node, warnings) in enumerate(made_in_worker(produce), 1):
             data.warnings += warnings
             if progress:
@@ -408,7 +408,7 @@ def bake(scene: Scene, output: str, options: BakeOptions = BakeOptions(),
 
 def _merged(warnings: List[Diagnostic]) -> List[Diagnostic]:
     """One warning per (code, entity, message) across chunks, their frames joined."""
-    out: dict = {}
+    out: Dict[Tuple[str, Optional[str], str, Optional[str]], Diagnostic] = {}
     for w in warnings:
         key = (w.code, w.entity, w.message, w.file)
         if key in out:
@@ -440,7 +440,7 @@ def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Fo
         worker = sc.samples >= WORKER_MIN_SAMPLES
     worker = worker and worker_available()
 
-    def made():
+    def made() -> Iterator[BakeData]:
         for k, lo in enumerate(starts):
             hi = min(lo + chunk, n - 1) + 1
             part = replace(sc, timeline=Timeline(t.frames[lo:hi], t.out_frames[lo:hi], t.out_fps,
@@ -451,7 +451,7 @@ def _bake_in_chunks(scene: Scene, output: str, options: BakeOptions, format_: Fo
     # while this one is authored and saved, one chunk ahead at most: memory stays bounded
     source = made_in_worker(made, ahead=1) if worker else made()
 
-    def chunks():
+    def chunks() -> Iterator[BakeData]:
         for k, data in enumerate(source):
             found.extend(data.warnings)
             counts["objects"] = len(data.objects)

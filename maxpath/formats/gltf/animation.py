@@ -8,7 +8,7 @@ samples, or the ones ``--reduce`` kept), the same float32 time-collapse check an
 """
 from __future__ import annotations
 
-from typing import Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -23,7 +23,7 @@ class BinaryBuilder:
     """Appends binary data to one buffer of a glTF document as new buffer views and accessors;
     the document's existing views and accessors are left as they are."""
 
-    def __init__(self, doc: dict, buffer: int, start: int = 0):
+    def __init__(self, doc: Dict[str, Any], buffer: int, start: int = 0):
         self.doc = doc
         self.buffer = buffer
         self.start = start        # bytes of the buffer before ours (kept as they are)
@@ -75,24 +75,25 @@ class BinaryBuilder:
 def sample_times(frames: np.ndarray, fps: float) -> np.ndarray:
     """Sampler times: seconds from the first baked frame, float32 (output.md); refused when
     neighbouring samples collapse to one float32 time."""
-    times = ((frames - frames[0]) / fps).astype(np.float32)
+    times: np.ndarray = ((frames - frames[0]) / fps).astype(np.float32)
     if len(times) > 1 and not np.all(np.diff(times) > 0):
         raise OutputError("glTF: sample times collapse in float32 (too many samples per second "
                           "over too long a range); bake fewer substeps or a shorter range")
     return times
 
 
-def sampling_record(frames: np.ndarray, fps: float, scene: Optional[dict] = None) -> dict:
+def sampling_record(frames: np.ndarray, fps: float, scene: Optional[Dict[str, Any]] = None) -> Dict[str, Any]:
     """``extras.maxpath`` of the animation: how its times map back to frame numbers, and which
     scene frames they are (``bakedata.scene_record``)."""
     step = float(frames[1] - frames[0]) if len(frames) > 1 else 1.0
-    out: dict = {"fps": fps, "first_frame": float(frames[0]), "frame_step": step, "frame_count": len(frames)}
+    out: Dict[str, Any] = {"fps": fps, "first_frame": float(frames[0]), "frame_step": step,
+                           "frame_count": len(frames)}
     if scene is not None:
         out["scene"] = scene
     return out
 
 
-def uses_pointer(doc: dict) -> None:
+def uses_pointer(doc: Dict[str, Any]) -> None:
     """Declare KHR_animation_pointer (used, never required) when a channel uses it."""
     if any(ch.get("target", {}).get("path") == "pointer"
            for a in doc.get("animations") or [] for ch in a.get("channels") or []):
@@ -108,7 +109,7 @@ def unit_quaternions(node: BakedNode, rows: slice = slice(None)) -> np.ndarray:
     return node.quaternions[rows].astype(np.float32)
 
 
-def rest_pose(node: BakedNode) -> Dict[str, list]:
+def rest_pose(node: BakedNode) -> Dict[str, List[float]]:
     """The node's first sample as glTF TRS properties (the pose without the animation)."""
     q = unit_quaternions(node, slice(0, 1))
     out = {"translation": [float(v) for v in node.translations[0]], "rotation": [float(v) for v in q[0]]}
@@ -121,8 +122,8 @@ POINTER = "KHR_animation_pointer"
 
 
 def add_animation(builder: BinaryBuilder, nodes: Sequence[Tuple[int, BakedNode]], frames: np.ndarray,
-                  fps: float, name: str = "maxpath", scene: Optional[dict] = None,
-                  cameras: Optional[Dict[int, int]] = None) -> Optional[dict]:
+                  fps: float, name: str = "maxpath", scene: Optional[Dict[str, Any]] = None,
+                  cameras: Optional[Dict[int, int]] = None) -> Optional[Dict[str, Any]]:
     """An animation with translation, rotation (and scale when it changes) channels for each
     animated node (its glTF index, its baked node), LINEAR samplers at the kept samples; a
     constant scale is in the node's rest pose.
@@ -130,15 +131,15 @@ def add_animation(builder: BinaryBuilder, nodes: Sequence[Tuple[int, BakedNode]]
     times = sample_times(frames, fps)
     inputs: Dict[bytes, int] = {}
 
-    def times_for(keys) -> int:
+    def times_for(keys: Optional[np.ndarray]) -> int:
         """The input accessor of a channel: every sample, or the ones --reduce kept."""
         key = b"" if keys is None or len(keys) == len(times) else np.asarray(keys).tobytes()
         if key not in inputs:
             inputs[key] = builder.add(times if not key else times[keys], "SCALAR", minmax=True)
         return inputs[key]
 
-    samplers: List[dict] = []
-    channels: List[dict] = []
+    samplers: List[Dict[str, Any]] = []
+    channels: List[Dict[str, Any]] = []
     for index, node in nodes:
         cam = (cameras or {}).get(index)
         if cam is not None and node.camera is not None and node.camera.animated:

@@ -15,7 +15,7 @@ import stat
 import struct
 import urllib.parse
 from dataclasses import dataclass, field
-from typing import List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from ...atomic import atomic_outputs
 from ...supervisor import pause_point
@@ -32,10 +32,10 @@ SPARSE_MIN = 16 << 20   # above this size, a file that is mostly holes is refuse
 @dataclass
 class GltfFile:
     path: str
-    doc: dict
+    doc: Dict[str, Any]
     glb: bool
     bin_chunk: Optional[bytes] = None           # a .glb's BIN chunk (buffer 0 without a URI)
-    _buffers: dict = field(default_factory=dict)
+    _buffers: Dict[int, bytes] = field(default_factory=dict)
 
     @property
     def folder(self) -> str:
@@ -80,7 +80,7 @@ class GltfFile:
                                "maxpath reads no other files")
         return full
 
-    def read_uri(self, uri: str, what: str):
+    def read_uri(self, uri: Any, what: str) -> Tuple[bytes, Optional[str]]:
         """(bytes, media type or None) of a data URI or a file beside the model."""
         if not isinstance(uri, str):
             raise MaxpathError(f"{self.path}: {what}: the uri must be a string")
@@ -144,7 +144,7 @@ def load(path: str) -> GltfFile:
     return GltfFile(path, _json(data, path), False)
 
 
-def _json(data: bytes, path: str) -> dict:
+def _json(data: bytes, path: str) -> Dict[str, Any]:
     try:
         doc = json.loads(data.decode("utf-8-sig"))
     except (UnicodeDecodeError, ValueError) as e:
@@ -157,7 +157,7 @@ def _json(data: bytes, path: str) -> dict:
     return doc
 
 
-def glb_parts(doc: dict, blob: bytes) -> List[bytes]:
+def glb_parts(doc: Dict[str, Any], blob: bytes) -> List[bytes]:
     """A GLB of ``doc`` and its BIN chunk (none when ``blob`` is empty), padded as the spec says,
     as the parts a file is written from (the BIN chunk is not copied)."""
     js = json.dumps(doc, separators=(",", ":")).encode()
@@ -175,7 +175,7 @@ def data_uri(data: bytes, media: str = "application/octet-stream") -> str:
     return f"data:{media};base64," + base64.b64encode(data).decode()
 
 
-def save(doc: dict, blob: bytes, target: str, ext: str, side: Optional[str] = None) -> None:
+def save(doc: Dict[str, Any], blob: bytes, target: str, ext: str, side: Optional[str] = None) -> None:
     """Write ``doc`` atomically as .glb (``blob`` its BIN chunk) or .gltf (``blob`` buffer 0:
     a data URI, or the file ``side`` written beside it, both or neither)."""
     if ext == "glb":

@@ -10,21 +10,24 @@ from ...convert import OutputBasis, output_to_world
 from ...errors import MaxpathError
 from ...rotations import quaternions_to_rows, slerp, split_rows
 from ...tracks import Track, TrackSet
-from .container import load
+from .container import GltfFile, load
+
+
+Doc = Dict[str, Any]  # a glTF document (JSON), or one of its objects
 
 
 class _Buffers:
     """A model's buffers, each read when an accessor first needs it: a buffer nothing read here
     uses (an EXT_meshopt_compression fallback without data, a mesh's buffer) is never loaded."""
 
-    def __init__(self, f):
+    def __init__(self, f: GltfFile):
         self.file = f
 
-    def __getitem__(self, index):
+    def __getitem__(self, index: int) -> bytes:
         return self.file.buffer(index)
 
 
-def _load_document(path: str):
+def _load_document(path: str) -> Tuple[Doc, _Buffers]:
     f = load(path)
     return f.doc, _Buffers(f)
 
@@ -36,7 +39,7 @@ _COMPONENTS = {5120: (np.int8, 127.0, True), 5121: (np.uint8, 255.0, False),
                5125: (np.uint32, None, False), 5126: (np.float32, None, False)}
 
 
-def _accessor(doc, buffers, i):
+def _accessor(doc: Doc, buffers: _Buffers, i: int) -> np.ndarray:
     """An accessor's values as float64 (count, n), any layout the spec allows: every component
     type, normalized integers (signed ones clamped at -1), interleaved views (byteStride).
     Sparse accessors and accessors without a view are refused."""
@@ -63,7 +66,6 @@ def _accessor(doc, buffers, i):
     return values
 
 
-Doc = Dict[str, Any]
 Channels = Dict[int, Dict[str, Tuple[np.ndarray, np.ndarray]]]  # node -> path -> (key times, values)
 
 
@@ -219,7 +221,7 @@ class _Poses:
         return cache[chain[0]] if chain else cache[i]
 
 
-def _slerp_at(kt, kq, t):
+def _slerp_at(kt: np.ndarray, kq: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Quaternion keys (x, y, z, w) slerped at times t (glTF LINEAR rotation interpolation)."""
     if len(kt) == 1:
         return np.broadcast_to(kq[0], (len(t), 4))

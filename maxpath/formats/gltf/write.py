@@ -8,22 +8,25 @@ mode. The Khronos validator and three.js check the files in the test suite.
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, List, Optional
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
 from ... import __version__
-from ...bakedata import BakeData, scene_record
+from ...bakedata import BakeData, BakedNode, scene_record
 from .options import GltfOptions
 from .animation import (ARRAY_BUFFER, BinaryBuilder, add_animation, rest_pose, sampling_record,
                         uses_pointer)
 from .container import glb_parts, save
 from .options import side_bin
 
+if TYPE_CHECKING:
+    from ...options import BakeOptions
+
 LINES, LINE_STRIP = 1, 3
 
 
-def _marker_mesh(b: BinaryBuilder, size: float) -> dict:
+def _marker_mesh(b: BinaryBuilder, size: float) -> Dict[str, Any]:
     """An axis tripod: 3ds Max's local X, Y, Z (red, green, blue) in glTF's converted basis."""
     axes = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], dtype=np.float32) * size  # C applied
     pos = np.zeros((6, 3), dtype=np.float32)
@@ -36,14 +39,15 @@ def _marker_mesh(b: BinaryBuilder, size: float) -> dict:
                                                     "mode": LINES, "material": 0}]}
 
 
-def build(data: BakeData, options, bin_uri=None):
+def build(data: BakeData, options: BakeOptions,
+          bin_uri: Optional[str] = None) -> Tuple[Dict[str, Any], bytes]:
     """(glTF JSON dict, binary buffer) for ``data``: the nodes nested under ``World``."""
     opts = options.for_format(GltfOptions)
-    doc: dict = {"bufferViews": [], "accessors": []}
+    doc: Dict[str, Any] = {"bufferViews": [], "accessors": []}
     b = BinaryBuilder(doc, 0)
-    nodes: list = [{"name": "World", "children": []}]
-    meshes: list = []
-    cameras: list = []
+    nodes: List[Dict[str, Any]] = [{"name": "World", "children": []}]
+    meshes: List[Dict[str, Any]] = []
+    cameras: List[Dict[str, Any]] = []
     marker = None
     if opts.markers:
         ext = _extent_of(data)
@@ -120,9 +124,11 @@ def _add_paths(data: BakeData, b: BinaryBuilder, nodes: List[Dict[str, Any]],
         nodes[0]["children"].append(len(nodes) - 1)
 
 
-def _camera(node) -> dict:
+def _camera(node: BakedNode) -> Dict[str, Any]:
     """A perspective camera (output.md): yfov at the first baked frame, clipping in meters."""
     cam = node.camera
+    if cam is None:
+        raise ValueError(f"{node.name}: not a camera")
     persp = {"yfov": float(cam.yfov[0]), "aspectRatio": float(cam.aspect),
              "znear": float(cam.near) if cam.near is not None and cam.near > 0 else 0.01}
     if cam.far is not None and cam.near is not None and cam.far > persp["znear"]:
@@ -136,14 +142,14 @@ def _extent_of(data: BakeData) -> float:
     return float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0)))
 
 
-def write(data: BakeData, target: str, ext: str, options) -> None:
+def write(data: BakeData, target: str, ext: str, options: BakeOptions) -> None:
     embed = options.for_format(GltfOptions).embed
     side = None if ext == "glb" or embed else side_bin(target)
     doc, blob = build(data, options, bin_uri=None if side is None else os.path.basename(side))
     save(doc, blob, target, ext, side)
 
 
-def to_bytes(data: BakeData, ext: str, options) -> bytes:
+def to_bytes(data: BakeData, ext: str, options: BakeOptions) -> bytes:
     """The .glb ``write`` would save, built in memory (``maxpath view`` embeds it in its page)."""
     if ext != "glb":
         raise ValueError(f"only a .glb is built in memory, not a .{ext}")

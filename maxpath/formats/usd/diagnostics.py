@@ -33,7 +33,7 @@ def captured(into: List[Diagnostic], file: str) -> Iterator[None]:
         del delegate
 
 
-def tf_detail(error, tmp: str, target: str) -> str:
+def tf_detail(error: BaseException, tmp: str, target: str) -> str:
     """The first message of a Tf error, without its C++ location, naming the target."""
     first = str(error).strip().splitlines()[0].split(" : ", 1)[-1].strip().strip("'")
     return first.replace(tmp, os.path.basename(target))

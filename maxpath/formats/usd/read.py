@@ -1,18 +1,19 @@
 """USD files read back as tracks (``maxpath diff``, the tests): composed by pxr as any client."""
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 from pxr import Sdf, Usd, UsdGeom
 
 from ...convert import OutputBasis, output_to_world
+from ...diagnostics import Diagnostic
 from ...rotations import split_rows
 from ...tracks import Track, TrackSet
 from .stage import maxpath_record, open_stage
 
 
-def _cache(caches: dict, t: float):
+def _cache(caches: Dict[float, Any], t: float) -> Any:
     if t not in caches:
         caches[t] = UsdGeom.XformCache(Usd.TimeCode(t))
     return caches[t]
@@ -52,7 +53,7 @@ def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
     maxpath's files: the prims marked as constrained objects, at every baked time code (or at
     ``frames``, as USD interpolates). Other files: every Xform with time-sampled xform ops.
     """
-    found: list = []  # USD's own warnings (a missing reference) as one-line warnings
+    found: List[Diagnostic] = []  # USD's own warnings (a missing reference) as one-line warnings
     stage = open_stage(path, "", found)
     basis = OutputBasis(UsdGeom.GetStageUpAxis(stage).lower(), False, 1.0)
     meta = maxpath_record(stage, path)
@@ -63,23 +64,27 @@ def read_tracks(path: str, frames: Optional[np.ndarray] = None) -> TrackSet:
     scene = scene if isinstance(scene, dict) and {"first", "step", "fps"} <= set(scene) else None
     layer_times = _layer_times(stage, marked, sampling)
     rate = stage.GetTimeCodesPerSecond()
-    to_scene = None  # time code -> the scene frame it is (the file records the mapping)
+    to_scene: Optional[Callable[[Any], np.ndarray]] = None  # time code -> the scene frame it is
+    to_code: Optional[Callable[[Any], np.ndarray]] = None   # (the file records the mapping)
     if scene is not None and sampling and float(sampling.get("step") or 0) != 0:
         first, step = float(sampling["first"]), float(sampling["step"])
+        s_first, s_step = float(scene["first"]), float(scene["step"])
 
-        def to_scene(t):
-            return float(scene["first"]) + (np.asarray(t, dtype=float) - first) / step * float(scene["step"])
+        def to_scene(t: Any) -> np.ndarray:
+            out: np.ndarray = s_first + (np.asarray(t, dtype=float) - first) / step * s_step
+            return out
 
-        def to_code(f):
-            return first + (np.asarray(f, dtype=float) - float(scene["first"])) / float(scene["step"]) * step
+        def to_code(f: Any) -> np.ndarray:
+            out: np.ndarray = first + (np.asarray(f, dtype=float) - s_first) / s_step * step
+            return out
         rate = float(scene["fps"])
-    tracks = {}
-    caches: dict = {}  # one XformCache per time code, shared by every prim read at it
+    tracks: Dict[str, Track] = {}
+    caches: Dict[float, Any] = {}  # one XformCache per time code, shared by every prim read at it
     candidates = marked or [p for p in stage.Traverse()
                             if p.IsA(UsdGeom.Xformable) and not p.IsA(UsdGeom.Gprim)]
     for prim in candidates:
         if frames is not None:
-            times = [float(f) for f in (to_code(frames) if to_scene is not None else frames)]
+            times = [float(f) for f in (to_code(frames) if to_code is not None else frames)]
         elif marked:
             times = layer_times
         else:

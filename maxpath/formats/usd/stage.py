@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import os
 import stat
-from typing import List
+from typing import Any, Dict, List, NoReturn
 
 from pxr import Tf, Usd, UsdGeom, UsdUtils
 
@@ -91,18 +91,18 @@ def check_metrics(stage: Usd.Stage, path: str, what: str) -> None:
             raise MaxpathError(f"{path}: {what}the stage's {name} is {value!r}: expected a finite number")
 
 
-def _number(v) -> bool:
+def _number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def maxpath_record(stage: Usd.Stage, path: str) -> dict:
+def maxpath_record(stage: Usd.Stage, path: str) -> Dict[str, Any]:
     """``customLayerData.maxpath`` (what maxpath wrote there, checked), or {} when absent."""
     data = stage.GetRootLayer().customLayerData
     meta = data.get("maxpath") if data else None
     if meta is None:
         return {}
 
-    def fail(where: str, expected: str):
+    def fail(where: str, expected: str) -> NoReturn:
         raise MaxpathError(f"{path}: customLayerData.maxpath{where}: expected {expected}")
     if not isinstance(meta, dict):
         fail("", "a dictionary (maxpath's record of the bake)")
@@ -124,6 +124,7 @@ def maxpath_record(stage: Usd.Stage, path: str) -> dict:
                                       and all(_number(scene.get(k)) for k in ("first", "step", "fps"))
                                       and scene["step"] > 0 and scene["fps"] > 0):
             fail(".sampling.scene", "a dictionary with a finite first, a positive step and fps")
-    return meta
+    record: Dict[str, Any] = meta
+    return record
 
 
