@@ -138,7 +138,8 @@ class LookAtGroup:
 
     def frame(self, rows: Rows, source: np.ndarray, worlds: Worlds,
               cond: Dict[str, np.ndarray]) -> np.ndarray:
-        """R_la at the rows (15.2-15.3, degenerate cases 15.6), from the source position."""
+        """(R, 3, 3) row-vector R_la at the rows (15.2-15.3, degenerate cases 15.6), from the (R, 3)
+        source position (scene units, world)."""
         spec = self.spec
         n = len(rows)
         total = np.zeros(n)
@@ -185,7 +186,7 @@ class LookAtGroup:
 
     def rotation(self, rows: Rows, source: np.ndarray, worlds: Worlds,
                  cond: Dict[str, np.ndarray]) -> np.ndarray:
-        """Rot (15.4): ``O * R_la`` with Keep Initial Offset, else ``R_la * U``."""
+        """(R, 3, 3) Rot (15.4): ``O * R_la`` with Keep Initial Offset, else ``R_la * U``."""
         r = self.frame(rows, source, worlds, cond)
         if self._offset is None:
             return r
@@ -195,7 +196,7 @@ class LookAtGroup:
         return out
 
     def look_at(self, rows: Rows, running: Running, worlds: Worlds) -> np.ndarray:
-        """LA(T)3 = f * S * Rot (15.4) for the running matrix."""
+        """(R, 3, 3) LA(T)3 = f * S * Rot (15.4) for the running matrix."""
         rot = self.rotation(rows, running.t, worlds, running.conditions)
         if running.m3 is None:
             return rot

@@ -51,7 +51,7 @@ CONDITIONS = {
 
 
 def fold_percent(per: np.ndarray, loop: bool) -> np.ndarray:
-    """Percent folding (section 3); ``per`` is a fraction (100 % = 1)."""
+    """Percent folding (section 3): ``per`` (R,) fractions (100 % = 1), folded into [0, 1]."""
     if not loop:
         clipped: np.ndarray = np.clip(per, 0.0, 1.0)
         return clipped
@@ -68,8 +68,8 @@ def fold_percent(per: np.ndarray, loop: bool) -> np.ndarray:
 
 
 def normalize(v: np.ndarray, n: Optional[np.ndarray] = None) -> np.ndarray:
-    """N(v) over the last axis; zero vectors stay zero (callers guard the cases that matter).
-    ``n``: |v| when the caller has it already."""
+    """N(v) of (..., 3) vectors over the last axis; zero vectors stay zero (callers guard the
+    cases that matter). ``n`` (...,): |v| when the caller has it already."""
     if n is None:
         n = norm(v)
     with np.errstate(divide="ignore"):

@@ -27,7 +27,8 @@ class PositionValueGroup:
         return []
 
     def absolute(self, rows: Rows) -> np.ndarray:
-        """The controller's own value p (the ``pdelta`` of link inheritance, semantics 12.3)."""
+        """(R, 3) the controller's own value p, scene units in the parent's axes (the ``pdelta`` of
+        link inheritance, semantics 12.3)."""
         return self.value.at(rows.member, rows.ticks)
 
     def apply(self, rows: Rows, running: Running, worlds: Worlds) -> None:

@@ -39,7 +39,7 @@ class RotationValueGroup:
         return []
 
     def at(self, rows: Rows) -> Optional[np.ndarray]:
-        """R_local per row, or None for the identity."""
+        """(R, 3, 3) or (3, 3) row-vector R_local per row, or None for the identity."""
         if self.single is not None:
             return None if self.single.identity else self.single.at(rows.ticks)
         if self._rows is None:

@@ -24,7 +24,8 @@ def vector_key(value: object) -> object:
 
 
 class VectorTrack:
-    """The members' vector values at rows: ``at(member, ticks) -> (R, 3)``."""
+    """The members' vector values at rows: ``at(member, ticks) -> (R, 3)``, in the units the
+    file gives them (scene units for a position or an offset)."""
 
     def __init__(self, values: Sequence[Any], tb: Timebase):
         first = values[0]
