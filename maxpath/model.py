@@ -424,7 +424,7 @@ class Scene:
     nodes: Tuple[Node, ...] = ()  # version 2: parents, ancestors and cameras
 
     @cached_property
-    def _index(self):
+    def _index(self) -> Tuple[Dict[str, Node], Dict[str, Shape], Dict[str, SceneObject]]:
         """Names to items, built once (a crowd's lookups must not be a linear search each);
         the first of equal names wins, as a search would find it."""
         nodes: Dict[str, Node] = {}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import platform
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -14,6 +14,7 @@ from .comparison import CameraDiff, DiffResult, compare
 from .errors import SceneError, UsageError
 from .evaluation import evaluate
 from .model import Node, Scene
+from .options import Limits
 from .timebase import Timebase
 from .rotations import split_rows
 from .tracks import Track, TrackSet, from_evaluation
@@ -420,7 +421,7 @@ def _check_manifest(doc: dict, path: str) -> None:
 class _Manifests:
     """What the self-test folders' manifests say: each listed case by its file, the cases
     refused as expected (nothing was written for them), and the run's own facts."""
-    cases: Dict[str, dict] = field(default_factory=dict)
+    cases: Dict[str, Dict[str, Any]] = field(default_factory=dict)
     listed: List[Tuple[str, str]] = field(default_factory=list)  # (file, case label)
     refusals: List[SceneCheck] = field(default_factory=list)
     measured: Dict[str, str] = field(default_factory=dict)
@@ -453,15 +454,15 @@ def _read_manifests(paths: Sequence[str]) -> _Manifests:
     return out
 
 
-def _check_scene(path: str, case: dict, pos_tol: Optional[float], rot_tol_deg: float, lenient: bool,
-                 limits) -> SceneCheck:
+def _check_scene(path: str, case: Dict[str, Any], pos_tol: Optional[float], rot_tol_deg: float,
+                 lenient: bool, limits: Optional[Limits]) -> SceneCheck:
     """One scene verified against its reference blocks (an unreadable one: its error recorded)."""
     from .errors import MaxpathError
     from .readers import load_scene
     check = SceneCheck(path, case=case.get("case"), probes=tuple(case.get("probes") or ()),
                        untouched=case.get("scene_untouched"), in_scope=case.get("in_scope"))
     try:
-        scene = load_scene(path, strict=not lenient, **({} if limits is None else {"limits": limits}))
+        scene = load_scene(path, strict=not lenient, limits=Limits() if limits is None else limits)
         src: dict = dict(scene.source or {})
         check.export_warnings = tuple(str(w) for w in src.get("warnings") or ())
         check.application = src.get("application")
@@ -483,7 +484,7 @@ def _check_scene(path: str, case: dict, pos_tol: Optional[float], rot_tol_deg: f
 
 def verify_paths(paths: Sequence[str], pos_tol: Optional[float] = None,
                  rot_tol_deg: float = DEFAULT_ROT_TOL_DEG, lenient: bool = False,
-                 limits=None) -> FolderVerification:
+                 limits: Optional[Limits] = None) -> FolderVerification:
     """Verify every scene given or found under the folders given; a scene that cannot be read
     is reported, not raised. A self-test folder's manifest adds each case's probes."""
     from .scene_files import DEFAULT_GLOBS, scene_files  # the same walk as batch and validate
