@@ -924,7 +924,8 @@ class _BatchLines:
                    + (f"; {plural(len(orphans) - len(pruned), 'orphaned output')}"
                       if len(orphans) > len(pruned) else "")
                    + (f"; {plural(len(pruned), 'orphaned output')} removed" if pruned else "")
-                   + (f"; {plural(kept, 'output')} keep their input's extension" if kept else ""), err=True)
+                   + (f"; {plural(kept, 'output')} {'keeps its' if kept == 1 else 'keep their'} input's "
+                      "extension" if kept else ""), err=True)
 
 
 @main.command("batch-merge")

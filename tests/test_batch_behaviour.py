@@ -308,3 +308,16 @@ def test_maxpaths_own_files_are_never_scenes(tmp_path):
     assert "0 converted, 3 skipped, 0 failed" in r.stderr, r.stderr
     r = run("validate", src, "--glob", "*.json", "--glob", "*.usda")
     assert r.exit_code == 0, r.output
+
+
+def test_one_renamed_output_keeps_its_extension_in_the_summary(tmp_path):
+    """A shard that converts one of a colliding pair: the summary's verb agrees with the count."""
+    src = tmp_path / "lib"
+    src.mkdir()
+    shutil.copy(os.path.join(SAMPLES, "car_with_wheels.json"), src / "car.json")
+    shutil.copy(os.path.join(SAMPLES, "car_with_wheels.xml"), src / "car.xml")
+    r = run("batch", src, "-o", tmp_path / "out", "--format", "usda", "--shard", "1/2")
+    assert r.exit_code == 0, r.output
+    assert "; 1 output keeps its input's extension" in r.stderr, r.stderr
+    r = run("batch", src, "-o", tmp_path / "out2", "--format", "usda")
+    assert "; 2 outputs keep their input's extension" in r.stderr, r.stderr
