@@ -274,9 +274,16 @@ def test_version_3_vectorized_matches_scalar(t):
             break
         if info.get("ill_conditioned") or info.get("fold_boundary"):
             skip.add(i)
+    # maxpath refuses a world transform whose factors leave 1e30 or go non-finite (scheduler
+    # MAX_RESULT: what can be written): the scalar rig computes on, so an overflow refusal must
+    # come with enormous values (or non-finite ones) in the scalar rig's worlds.
+    huge = any(not np.isfinite(w).all() or np.abs(w).max() > 1e20 for w in want.values())
     try:
         ev = maxpath.evaluate(scene, frames=frames, chunk=5)
     except MaxpathError as e:
+        if "overflows" in str(e):
+            assert huge or refused is not None, f"maxpath refused an overflow the scalar rig does not see: {e}"
+            return
         assert refused is not None, f"only maxpath refused: {e}"
         return
     assert refused is None, f"only the scalar rig refused: {refused}"
