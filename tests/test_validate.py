@@ -76,3 +76,23 @@ def test_json_output_folders_and_stdout(tmp_path):
     assert locations >= {"/time/fps", "/objects/0/path_constraint/axis"}
     r = run("validate", folder / "good.json")
     assert r.exit_code == 0 and r.stdout == ""
+
+
+def test_an_error_that_follows_from_an_earlier_one_is_not_a_new_fact(tmp_path):
+    """A misspelled shape on the car: the car does not build, and its wheels' parent 'Car' is
+    not reported missing (it exists; its problem is said once). A parent that is truly absent
+    still is."""
+    with open(os.path.join(ROOT, "samples", "car_with_wheels.json")) as fh:
+        text = fh.read()
+    bad = tmp_path / "misspelled.json"
+    bad.write_text(text.replace('"shape": "Road"', '"shape": "Raod"'))
+    r = run("validate", str(bad))
+    assert r.exit_code == 2
+    lines = r.stdout.strip().splitlines()
+    assert lines == [f"{bad}: /objects/0/path_constraint/paths/0/shape: no shape named 'Raod' (shapes: Road)"]
+    tree = json.loads(text)
+    tree["objects"][0]["name"] = "Truck"  # now no 'Car' at all: the wheels' parent is missing
+    absent = tmp_path / "absent.json"
+    absent.write_text(json.dumps(tree))
+    r = run("validate", str(absent))
+    assert r.exit_code == 2 and "no node or object named 'Car'" in r.stdout, r.output

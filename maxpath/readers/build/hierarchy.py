@@ -9,7 +9,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tupl
 from ...entity_groups import reads, reads_others
 from ...errors import SceneError
 from ...text import listing, quote, shown
-from .fields import join, unique
+from .fields import Consequence, join, unique
 
 Item = Any  # a SceneObject or a Node, built (None where it failed to build: validate mode)
 
@@ -37,7 +37,9 @@ def _cycle_text(cycle: List[str]) -> str:
 class _Names:
     """The names items may refer to: nodes and (version 3) objects, which share one namespace."""
 
-    def __init__(self, nodes: Sequence[Item], objects: Sequence[Item], ptr_objects: str, version: int):
+    def __init__(self, nodes: Sequence[Item], objects: Sequence[Item], ptr_objects: str, version: int,
+                 failed: Optional[set] = None):
+        self.failed = failed or set()  # items that did not build (validate mode): their problems said
         self.nodes = {n.name: i for i, n in enumerate(nodes) if n is not None}
         self.objects: Dict[str, int] = {}
         for i, o in enumerate(objects):
@@ -53,6 +55,8 @@ class _Names:
             if self.version < 3:
                 raise SceneError(f"{what} {quote(name)} is a constrained object: that needs format "
                                  "version 3 (declare \"maxpath\": 3)", at)
+        elif name in self.failed and name not in self.nodes:
+            raise Consequence(f"{quote(name)} has problems", at)
         elif name not in self.nodes:
             what = "node or object" if self.version >= 3 else "node"
             known = listing(sorted(self.nodes), limit=CYCLE_SHOWN)
@@ -139,13 +143,13 @@ def _check_depth(items: Sequence[Tuple[Item, str]], max_depth: int) -> None:
 
 
 def check_hierarchy(nodes: Sequence[Item], objects: Sequence[Item], ptr_nodes: str, ptr_objects: str,
-                    version: int = 2, max_depth: int = 1000) -> None:
+                    version: int = 2, max_depth: int = 1000, failed: Iterable[str] = ()) -> bool:
     """Parents and the other dependencies name nodes or (version 3) objects, names are shared by
     nodes and objects, the parent links form a forest no deeper than ``max_depth`` levels and the
     dependencies have no cycle (semantics 13). Linear in the number of items, however they are
     ordered in the file."""
     unique(nodes, ptr_nodes, "node")
-    names = _Names(nodes, objects, ptr_objects, version)
+    names = _Names(nodes, objects, ptr_objects, version, set(failed))
     items = [(n, join(ptr_nodes, i)) for i, n in enumerate(nodes) if n is not None] \
         + [(o, join(ptr_objects, i)) for i, o in enumerate(objects) if o is not None]
     _check_references(items, names)
@@ -154,3 +158,4 @@ def check_hierarchy(nodes: Sequence[Item], objects: Sequence[Item], ptr_nodes: s
     _refuse_cycles(items, _everything, "the dependencies (parents, look-at targets, upnodes and "
                    "whatever else a controller reads) form a cycle")
     _check_depth(items, max_depth)
+    return True

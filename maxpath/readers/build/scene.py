@@ -72,10 +72,14 @@ def build_scene(tree: Any, ctx: BuildContext, file: Optional[str] = None) -> Sce
     guard(ctx, unique, objects, f.at("objects"), "object")
     raw_nodes = f.opt("nodes", [], arr, "an array of nodes", 0, ctx.limits.max_objects, "node")
     nodes = [guard(ctx, build_node, n, join(f.at("nodes"), i), ctx, tb) for i, n in enumerate(raw_nodes)]
-    errors = len(ctx.collect or ())
-    guard(ctx, check_hierarchy, nodes, objects, f.at("nodes"), f.at("objects"), ctx.version,
-          ctx.limits.max_depth)
-    linked = len(ctx.collect or ()) == errors  # names resolve, no cycle: an order exists (13)
+    # the names of the items that failed to build (validate mode): a reference to one of them
+    # follows from its own problem, recorded already, and is not reported as a new one
+    failed = {raw.get("name") for raws, built in ((raw_objects, objects), (raw_nodes, nodes))
+              for raw, item in zip(raws, built, strict=True)
+              if item is None and isinstance(raw, dict) and isinstance(raw.get("name"), str)}
+    # names resolve, no cycle: an order exists (13)
+    linked = guard(ctx, check_hierarchy, nodes, objects, f.at("nodes"), f.at("objects"), ctx.version,
+                   ctx.limits.max_depth, failed) is True
     good_objects = [o for o in objects if o is not None]
     good_nodes = [n for n in nodes if n is not None]
     scene = Scene(tuple(good_shapes), tuple(good_objects), Units(meters), time, dict(source),
