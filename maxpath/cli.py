@@ -557,7 +557,7 @@ def preview(scene, output, objects, axes_every, lenient, quiet, verbose, **kw):
 @click.option("--object", "objects", multiple=True, metavar="NAME", help="Only this object (repeatable).")
 @click.option("--lenient", is_flag=True, help="Unknown fields are warnings, not errors.")
 @verbosity_options
-def view(source, output, onto, map_file, frames, substeps, objects, lenient, quiet, verbose, **kw):
+def view(source, output, **kw):
     """Write one self-contained HTML page that plays SOURCE: a scene (baked as `bake -o x.glb`
     would, in memory) or a .glb/.gltf file. The page embeds the .glb and three.js and plays it
     through three.js's GLTFLoader and AnimationMixer: play, scrub, step, loop, orbit, top/front/side
@@ -567,14 +567,15 @@ def view(source, output, onto, map_file, frames, substeps, objects, lenient, qui
     network: nothing is fetched, nothing is sent. Opened as PAGE.html#check it writes every
     baked frame's matrices as JSON into <pre id="maxpath-check"> (docs/view.md).
     """
-    _apply_verbosity(quiet, verbose)
+    _apply_verbosity(kw.pop("quiet"), kw.pop("verbose"))
     from .atomic import write_bytes_atomic
     from .view import page  # lazy: numpy
+    onto, map_file, lenient = kw.pop("onto"), kw.pop("map_file"), kw.pop("lenient")
     output = output or os.path.splitext(source)[0] + ".html"
     page.check_page_target(output, [p for p in (source, onto, map_file) if p])
     _existing(source)
-    options = BakeOptions(frames=FrameOptions(range=parse_frames(frames), substeps=substeps),
-                          objects=tuple(objects) or None)
+    frames = FrameOptions(range=parse_frames(kw.pop("frames")), substeps=kw.pop("substeps"))
+    options = BakeOptions(frames=frames, objects=tuple(kw.pop("objects")) or None)
     html, report, found = page.source_page(source, options, onto, map_file, not lenient, limits_from(kw))
     for w in found:
         warn(w.text(with_file=True))
