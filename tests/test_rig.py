@@ -282,7 +282,8 @@ def test_version_3_vectorized_matches_scalar(t):
         ev = maxpath.evaluate(scene, frames=frames, chunk=5)
     except MaxpathError as e:
         if "overflows" in str(e):
-            assert huge or refused is not None, f"maxpath refused an overflow the scalar rig does not see: {e}"
+            assert huge or refused is not None, \
+                f"maxpath refused an overflow the scalar rig does not see: {e}"
             return
         assert refused is not None, f"only maxpath refused: {e}"
         return
