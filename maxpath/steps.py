@@ -262,6 +262,8 @@ def adapt(node: NodeBake, options: AdaptOptions) -> NodeBake:
             tracks, parent = tracks.at_top_level(may_shear=False), None
         elif tracks.linear is None and node.parent_world is not None:
             tracks.linear = relative(tracks.world_rows(), node.parent_world()).linear  # the local 3x3
+    if tracks is node.tracks:
+        return node  # the usual case: the local as it is (no copy per node of a crowd)
     return replace(node, tracks=tracks, parent=parent)
 
 
