@@ -29,9 +29,10 @@ def scene():
 
 
 def test_extensions_and_what_it_reads():
-    assert [ext for ext, _ in FAMILY.formats] == ["usda", "usdc", "usdz"]
+    # .usd is written as crate, as pxr writes a new .usd layer
+    assert [ext for ext, _ in FAMILY.formats] == ["usd", "usda", "usdc", "usdz"]
     assert all(FORMATS[ext].family is FAMILY for ext, _ in FAMILY.formats)
-    assert READ_ONLY["usd"] is FAMILY and reader_for("x.usd") is FAMILY.reader
+    assert "usd" not in READ_ONLY and reader_for("x.usd") is FAMILY.reader
 
 
 def test_provides_a_writer_a_reader_a_chunk_writer_and_override_mode():

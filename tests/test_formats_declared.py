@@ -147,8 +147,9 @@ def test_unregistering_leaves_the_package_families_as_they_were(toy):
 
 def test_outside_formats_only_batch_prune_and_view_name_a_family_module():
     """docs/architecture.md: the modules outside formats/ ask the family, never its name, but
-    for batch --prune (USD's value clips folder goes with its layer) and maxpath view (its pages
-    are the html family's: formats/html/page.py)."""
+    for batch --prune (USD's value clips folder goes with its layer), the scene walk (a clips
+    folder is never searched for scenes) and maxpath view (its pages are the html family's:
+    formats/html/page.py)."""
     import ast
     pkg = os.path.join(ROOT, "maxpath")
     named = []
@@ -168,5 +169,7 @@ def test_outside_formats_only_batch_prune_and_view_name_a_family_module():
     view = os.path.join("maxpath", "view", "page.py")  # maxpath view's pages are the html family's
     assert sorted(named) == sorted([
         (os.path.join("maxpath", "batch.py"), "formats.usd", ["clips_folder", "is_clips_folder"]),
+        # a scene walk never enters a value-clips folder (maxpath's own files are never scenes)
+        (os.path.join("maxpath", "scene_files.py"), "formats.usd.options", ["is_clips_folder"]),
         (view, "formats.html.page", ["data_page", "file_glb", "glb_of", "panel_meta", "render_page",
                                      "unit_name"])])
