@@ -47,12 +47,12 @@ OVERFLOW = ("its world transform overflows (a component beyond 1e30 or not finit
 
 def first_unbounded(r: ChunkResult) -> Optional[int]:
     """The first row of ``r`` with a component not finite or beyond ``MAX_RESULT``; None when
-    every row is within (the usual case: one dot product per array, no temporaries)."""
+    every row is within (the usual case: a max and a min per array, no temporaries and no BLAS
+    call, whose own threads would contend with the evaluation's thread pool)."""
     bad = None
     for a in (r.positions, r.rotations, r.scales):
         flat = a.reshape(len(a), -1) if len(a) else a.reshape(0, 1)
-        v = flat.ravel()
-        if np.dot(v, v) <= MAX_RESULT * MAX_RESULT:  # NaN compares false
+        if not flat.size or (flat.max() <= MAX_RESULT and flat.min() >= -MAX_RESULT):  # NaN: false
             continue
         rows = np.flatnonzero(~(np.abs(flat) <= MAX_RESULT).all(axis=1))
         if len(rows):
