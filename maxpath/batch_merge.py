@@ -12,24 +12,12 @@ from typing import Any, Dict, List, Sequence, Tuple
 
 from .errors import UsageError
 from .shards import shard_problem
-from .text import listing, plural, quote
+from .text import json_type, listing, plural, quote
 
 STATUSES = ("converted", "skipped", "failed", "not tried")
 COUNTS = ("converted", "skipped", "failed", "not_tried", "warnings")
 JOB_TEXT = ("source", "message", "note")   # optional strings of a job
 JOB_LISTS = ("warnings", "codes")          # optional lists of strings of a job
-
-
-def _kind(v: Any) -> str:
-    if v is None:
-        return "null"
-    if isinstance(v, bool):
-        return "a boolean"
-    if isinstance(v, (int, float)):
-        return "a number"
-    if isinstance(v, str):
-        return "a string"
-    return "an array" if isinstance(v, list) else "an object" if isinstance(v, dict) else type(v).__name__
 
 
 class _Report:
@@ -42,7 +30,7 @@ class _Report:
         self.doc = doc
 
     def fail(self, where: str, expected: str, got: Any):
-        raise UsageError(f"{self.path}: {where}: expected {expected}, got {_kind(got)}")
+        raise UsageError(f"{self.path}: {where}: expected {expected}, got {json_type(got)}")
 
     def text(self, v: Any, where: str) -> str:
         if not isinstance(v, str):
@@ -76,7 +64,7 @@ class _Report:
             self.text(job.get("output"), f"{where}/output")
             if job.get("status") not in STATUSES:
                 status = job.get("status")
-                got = quote(status) if isinstance(status, str) else _kind(status)
+                got = quote(status) if isinstance(status, str) else json_type(status)
                 raise UsageError(f"{self.path}: {where}/status: expected one of "
                                  f"{', '.join(STATUSES)}, got {got}")
             for key in JOB_TEXT:

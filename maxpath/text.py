@@ -73,3 +73,21 @@ def one_line(message: str, limit: int = MAX_LINE) -> str:
         keep = (limit - 40) // 2
         message = f"{message[:keep]} ... ({len(message) - 2 * keep:,} characters) ... {message[-keep:]}"
     return message
+
+
+def json_type(v: Any) -> str:
+    """What a parsed JSON (or XML tree) value is, in a message's words: "null", "a boolean",
+    "a number", "a string", "an array", "an object" (else the Python type's name)."""
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, (int, float)):
+        return "a number"
+    if isinstance(v, str):
+        return "a string"
+    if isinstance(v, list):
+        return "an array"
+    if isinstance(v, dict):
+        return "an object"
+    return type(v).__name__

@@ -19,6 +19,7 @@ from .timebase import Timebase
 from .rotations import split_rows
 from .tracks import Track, TrackSet, from_evaluation
 from .scene_files import SELFTEST_MANIFEST
+from .text import json_type
 
 # 3ds Max computes and stores transforms in float32: 24-bit mantissas. A position of magnitude P
 # is known to about P * 6e-8 per operation; a chain of some tens of float32 operations (spline
@@ -364,16 +365,6 @@ def _manifest(folder: str) -> Optional[dict]:
     return doc
 
 
-def _kind(v) -> str:
-    if v is None:
-        return "null"
-    if isinstance(v, bool):
-        return "a boolean"
-    if isinstance(v, (int, float)):
-        return "a number"
-    if isinstance(v, str):
-        return "a string"
-    return "an array" if isinstance(v, list) else "an object" if isinstance(v, dict) else type(v).__name__
 
 
 def probes_of(v, where: str, file: str) -> Tuple[str, ...]:
@@ -382,10 +373,10 @@ def probes_of(v, where: str, file: str) -> Tuple[str, ...]:
     if v is None:
         return ()
     if not isinstance(v, list):
-        raise SceneError(f"expected an array of strings, got {_kind(v)}", where, file)
+        raise SceneError(f"expected an array of strings, got {json_type(v)}", where, file)
     for i, p in enumerate(v):
         if not isinstance(p, str):
-            raise SceneError(f"expected a string, got {_kind(p)}", f"{where}/{i}", file)
+            raise SceneError(f"expected a string, got {json_type(p)}", f"{where}/{i}", file)
     return tuple(v)
 
 
@@ -399,20 +390,20 @@ def _check_manifest(doc: dict, path: str) -> None:
     for key, kind in (("application", str), ("measured", dict)):
         if key in doc and not isinstance(doc[key], kind):
             raise SceneError(f"expected {'a string' if kind is str else 'an object'}, got "
-                             f"{_kind(doc[key])}", f"/{key}", path)
+                             f"{json_type(doc[key])}", f"/{key}", path)
     for i, case in enumerate(doc["cases"]):
         where = f"/cases/{i}"
         if not isinstance(case, dict):
-            raise SceneError(f"expected an object, got {_kind(case)}", where, path)
+            raise SceneError(f"expected an object, got {json_type(case)}", where, path)
         if not isinstance(case.get("file"), str):
-            raise SceneError(f"expected a string (the scene's file), got {_kind(case.get('file'))}",
+            raise SceneError(f"expected a string (the scene's file), got {json_type(case.get('file'))}",
                              f"{where}/file", path)
         for key, case_kind in _CASE_FIELDS.items():
             if key in case and not isinstance(case[key], case_kind):
                 raise SceneError(f"expected {'a string' if case_kind is str else 'true or false'}, got "
-                                 f"{_kind(case[key])}", f"{where}/{key}", path)
+                                 f"{json_type(case[key])}", f"{where}/{key}", path)
         if case.get("scene_untouched") is not None and not isinstance(case["scene_untouched"], bool):
-            raise SceneError(f"expected true, false or null, got {_kind(case['scene_untouched'])}",
+            raise SceneError(f"expected true, false or null, got {json_type(case['scene_untouched'])}",
                              f"{where}/scene_untouched", path)
         probes_of(case.get("probes"), f"{where}/probes", path)
 

@@ -10,7 +10,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from ...diagnostics import Diagnostic
 from ...errors import SceneError
-from ...text import quote
+from ...text import json_type, quote
 from ...model import AXES, Shape, Time
 from ...options import Limits
 from ...timebase import Timebase
@@ -80,20 +80,7 @@ def join(ptr: str, key) -> str:
     return ptr + "/" + key
 
 
-def type_name(v: Any) -> str:
-    if v is None:
-        return "null"
-    if isinstance(v, bool):
-        return "a boolean"
-    if isinstance(v, (int, float)):
-        return "a number"
-    if isinstance(v, str):
-        return "a string"
-    if isinstance(v, list):
-        return "an array"
-    if isinstance(v, dict):
-        return "an object"
-    return type(v).__name__
+type_name = json_type  # what a value is, in a message's words (text.json_type)
 
 
 # The XML spelling of JSON fields that are lists of elements (scene-format.md, XML)
