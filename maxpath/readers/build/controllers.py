@@ -3,7 +3,7 @@ kind, by the field that holds it."""
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any, Dict, Mapping
+from typing import Any, Dict, Mapping, Tuple
 
 from ...errors import SceneError
 from ...text import listing, quote
@@ -99,15 +99,23 @@ def _position_layer(v, ptr, ctx, tb, shapes, time):
                          f.opt("name", None, string))
 
 
-def position_list(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
-                  time: Time) -> PositionList:
-    f = Fields(v, ptr, ctx, ("average", "layers"), "a position_list object")
+def _list_layers(f: Fields, build: Any, ctx: BuildContext, tb: Timebase, shapes: Any,
+                 time: Any) -> Tuple[Any, ...]:
+    """A list controller's layers (section 14), each built by ``build`` and its problems reported
+    at its own place; the list is refused once (a Consequence) if any layer failed."""
     raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_layers, "layer")
-    layers = [guard(ctx, _position_layer, x, join(f.at("layers"), i), ctx, tb, shapes, time)
+    layers = [guard(ctx, build, x, join(f.at("layers"), i), ctx, tb, shapes, time)
               for i, x in enumerate(raw)]
     if any(x is None for x in layers):
         raise Consequence("a layer has problems", f.at("layers"))
-    return PositionList(tuple(layers), f.opt("average", False, boolean))
+    return tuple(layers)
+
+
+def position_list(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
+                  time: Time) -> PositionList:
+    f = Fields(v, ptr, ctx, ("average", "layers"), "a position_list object")
+    layers = _list_layers(f, _position_layer, ctx, tb, shapes, time)
+    return PositionList(layers, f.opt("average", False, boolean))
 
 
 UP_CONTROLS = ("axis_alignment", "look_at")
@@ -170,12 +178,8 @@ def _rotation_layer(v, ptr, ctx, tb, shapes, time):
 def rotation_list(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
                   time: Time) -> RotationList:
     f = Fields(v, ptr, ctx, ("average", "layers"), "a rotation_list object")
-    raw = f.req("layers", arr, "an array of layers", 1, ctx.limits.max_layers, "layer")
-    layers = [guard(ctx, _rotation_layer, x, join(f.at("layers"), i), ctx, tb, shapes, time)
-              for i, x in enumerate(raw)]
-    if any(x is None for x in layers):
-        raise Consequence("a layer has problems", f.at("layers"))
-    return RotationList(tuple(layers), f.opt("average", False, boolean))
+    layers = _list_layers(f, _rotation_layer, ctx, tb, shapes, time)
+    return RotationList(layers, f.opt("average", False, boolean))
 
 
 def rotation_value(v: Any, ptr: str, ctx: BuildContext, tb: Timebase, shapes: Mapping[str, Shape],
